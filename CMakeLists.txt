@@ -1,0 +1,139 @@
+cmake_minimum_required(VERSION 3.16)
+project(view_graph_nav LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+# Warnings apply to the project's own targets only (ROS headers are included as system headers).
+set(VGN_WARNINGS -Wall -Wextra -Wpedantic)
+
+set(VGN_CATKIN_COMPONENTS
+  roscpp std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs visualization_msgs rosgraph_msgs tf2 tf2_ros)
+find_package(catkin REQUIRED COMPONENTS ${VGN_CATKIN_COMPONENTS} message_generation)
+find_package(Eigen3 REQUIRED)
+find_package(box2d REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_message_files(FILES Snapshot.msg WheelEncoders.msg IrReadings.msg)
+add_service_files(FILES SetPose.srv)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES view_graph_nav_core view_graph_nav_ros
+  CATKIN_DEPENDS message_runtime ${VGN_CATKIN_COMPONENTS}
+  DEPENDS EIGEN3 OpenCV)
+
+# ---------------------------------------------------------------------------------------------------
+# Core library: everything the paper computes, no ROS include anywhere.
+add_library(view_graph_nav_core
+  src/core/atomic_file.cpp
+  src/core/geometry.cpp
+  src/core/yaml_params.cpp
+  src/sim/arena.cpp
+  src/sim/ray_caster.cpp
+  src/sim/robot.cpp
+  src/sim/robot_description.cpp
+  src/sim/simulation.cpp
+  src/sim/world.cpp
+  src/vision/panorama_renderer.cpp
+  src/motion/diff_drive.cpp
+  src/motion/motion_model.cpp
+  src/motion/path_integrator.cpp
+  src/motion/wheel_odometry.cpp
+  src/experiments/figures.cpp
+  src/experiments/spiral.cpp
+  src/experiments/spiral_run.cpp
+  src/experiments/trajectory_io.cpp)
+target_include_directories(view_graph_nav_core PUBLIC include)
+target_include_directories(view_graph_nav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(view_graph_nav_core PUBLIC box2d::box2d yaml-cpp ${OpenCV_LIBS})
+target_compile_options(view_graph_nav_core PRIVATE ${VGN_WARNINGS})
+
+# ---------------------------------------------------------------------------------------------------
+# ROS layer: one class per node, conversions and parameter loading.
+add_library(view_graph_nav_ros
+  src/ros/arena_sim_node.cpp
+  src/ros/conversions.cpp
+  src/ros/node_options.cpp
+  src/ros/odometry_node.cpp
+  src/ros/panorama_renderer_node.cpp
+  src/ros/param_loader.cpp
+  src/ros/spiral_demo_node.cpp)
+target_include_directories(view_graph_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_core ${catkin_LIBRARIES})
+target_compile_options(view_graph_nav_ros PRIVATE ${VGN_WARNINGS})
+add_dependencies(view_graph_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+
+set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo)
+foreach(node ${VGN_NODES})
+  add_executable(${node} src/nodes/${node}_node.cpp)
+  target_link_libraries(${node} view_graph_nav_ros)
+  target_compile_options(${node} PRIVATE ${VGN_WARNINGS})
+endforeach()
+
+add_executable(vgn src/tools/vgn.cpp)
+target_link_libraries(vgn view_graph_nav_core CLI11::CLI11)
+target_compile_options(vgn PRIVATE ${VGN_WARNINGS})
+
+catkin_install_python(PROGRAMS scripts/static_frame.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(TARGETS view_graph_nav_core view_graph_nav_ros ${VGN_NODES} vgn
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---------------------------------------------------------------------------------------------------
+# Tests: unit tests (gtest, no roscore) and integration tests (rostest).
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  set(VGN_UNIT_TESTS
+    atomic_file
+    configuration_files
+    diff_drive
+    figures
+    geometry
+    motion_model
+    panorama_renderer
+    path_integrator
+    ray_caster
+    robot_sensors
+    simulation
+    spiral
+    arena
+    trajectory_io
+    wheel_odometry
+    world)
+  foreach(name ${VGN_UNIT_TESTS})
+    catkin_add_gtest(test_${name} test/unit/test_${name}.cpp)
+    target_link_libraries(test_${name} view_graph_nav_core gtest_main)
+    target_compile_definitions(test_${name} PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_compile_options(test_${name} PRIVATE ${VGN_WARNINGS})
+  endforeach()
+  target_link_libraries(test_configuration_files view_graph_nav_ros)
+
+  add_rostest_gtest(test_sim_integration test/integration/sim.test test/integration/sim_checker.cpp)
+  target_link_libraries(test_sim_integration view_graph_nav_ros ${catkin_LIBRARIES})
+  target_compile_options(test_sim_integration PRIVATE ${VGN_WARNINGS})
+  add_dependencies(test_sim_integration ${VGN_NODES})
+  add_rostest(test/integration/malformed_arena.test DEPENDENCIES arena_sim)
+endif()
+
+# ---------------------------------------------------------------------------------------------------
+# Benchmarks (Google Benchmark), built by `make bench`, not part of the test suite.
+option(VGN_BUILD_BENCHMARKS "Build the benchmarks under bench/" OFF)
+if(VGN_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  foreach(name renderer simulation)
+    add_executable(bench_${name} bench/bench_${name}.cpp)
+    target_link_libraries(bench_${name} view_graph_nav_core benchmark::benchmark)
+    target_compile_definitions(bench_${name} PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    target_compile_options(bench_${name} PRIVATE ${VGN_WARNINGS})
+  endforeach()
+endif()

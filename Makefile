@@ -1,0 +1,66 @@
+# view_graph_nav — the user's entry point. `make help` lists the targets.
+#
+# Builds the catkin package into build/ (devel space build/devel); catkin needs Debian's own
+# /usr/bin/python3, whatever `python3` is on PATH.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eo pipefail -c
+
+BUILD_DIR := $(CURDIR)/build
+DEVEL_DIR := $(BUILD_DIR)/devel
+RESULTS_DIR ?= $(CURDIR)/results
+JOBS ?= 2
+RVIZ ?= 0
+SEED ?= 1
+
+export ROS_HOME := $(BUILD_DIR)/ros_home
+export ROS_LOG_DIR := $(BUILD_DIR)/ros_home/log
+ROS_ENV := source $(DEVEL_DIR)/setup.bash
+
+CMAKE_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_DEVEL_PREFIX=$(DEVEL_DIR) \
+              -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCATKIN_ENABLE_TESTING=ON
+
+.PHONY: help setup build test demo bench clean
+
+help:
+	@echo "make demo     install what is missing, build, run the main job headless, print where its results are"
+	@echo "              (RVIZ=1: the same with rviz; SEED=N: another seed)"
+	@echo "make test     install, build, run every gtest and rostest, print catkin_test_results (non-zero on failure)"
+	@echo "make build    install and build into build/"
+	@echo "make bench    build and run the benchmarks (Google Benchmark) under bench/"
+	@echo "make clean    remove build/ and results/"
+
+setup:
+	@bash scripts/setup.sh
+
+$(BUILD_DIR)/Makefile: CMakeLists.txt package.xml | setup
+	cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS)
+
+build: setup $(BUILD_DIR)/Makefile
+	cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS) > /dev/null
+	cmake --build $(BUILD_DIR) -- -j$(JOBS)
+
+test: build
+	rm -rf $(BUILD_DIR)/test_results
+	cmake --build $(BUILD_DIR) --target tests -- -j$(JOBS)
+	$(ROS_ENV) && cmake --build $(BUILD_DIR) --target run_tests -- -j1 || true
+	$(ROS_ENV) && catkin_test_results $(BUILD_DIR)/test_results --all | tail -n 25
+	@$(ROS_ENV) && catkin_test_results $(BUILD_DIR)/test_results > /dev/null
+
+demo: build
+	@mkdir -p $(RESULTS_DIR)
+	$(ROS_ENV) && roslaunch --screen view_graph_nav demo.launch rviz:=$(if $(filter 1 true,$(RVIZ)),true,false) \
+	    seed:=$(SEED) output_dir:=$(RESULTS_DIR)/demo
+	@echo
+	@echo "demo results: $(RESULTS_DIR)/demo"
+	@cat $(RESULTS_DIR)/demo/summary.yaml
+
+bench: setup
+	cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS) -DVGN_BUILD_BENCHMARKS=ON > /dev/null
+	cmake --build $(BUILD_DIR) --target bench_renderer bench_simulation -- -j$(JOBS)
+	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_renderer
+	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_simulation
+	bash bench/measure_rtf.sh
+
+clean:
+	rm -rf $(BUILD_DIR) $(RESULTS_DIR)
