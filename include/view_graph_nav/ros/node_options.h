@@ -1,0 +1,67 @@
+// Options of each node as plain structs with unit-suffixed fields, parsed from a YAML mapping (the
+// node's private parameters, converted by param_loader.h, or a shipped config/*.yaml file in tests).
+// No ROS include here: the parsers are unit-tested without a roscore.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "view_graph_nav/motion/path_integrator.h"
+
+namespace vgn {
+
+struct ArenaSimOptions {
+  std::string arena_file;             // required
+  std::string robot_file;             // required
+  double step_s = 0.01;               // fixed physics step
+  double real_time_factor = 1.0;      // 1 = real time, N = N× faster, 0 = as fast as possible
+  std::uint64_t seed = 1;
+  double encoder_rate_hz = 50.0;
+  double ir_rate_hz = 20.0;
+  double ground_truth_rate_hz = 50.0;
+  double cmd_vel_timeout_s = 0.5;     // the robot stops when no command came for this long (sim time)
+  std::string world_frame = "world";
+  std::string base_frame = "base_link";
+  std::string map_frame = "map";
+  bool publish_world_to_map = true;   // static world → map at the start pose, for visualisation only
+};
+
+struct PanoramaRendererOptions {
+  std::string arena_file;  // required
+  std::string robot_file;  // required (camera section)
+  double rate_hz = 10.0;   // in sim time
+  std::uint64_t seed = 2;
+  int image_rows = 8;      // rows of the mono8 image for rviz (the snapshot row repeated)
+  std::string frame_id = "base_link";
+};
+
+struct OdometryOptions {
+  std::string robot_file;  // required (wheel base, ticks per metre)
+  PathIntegratorOptions integrator;
+  std::string odom_frame = "odom";
+  std::string base_frame = "base_link";
+  bool publish_tf = true;
+  // An encoder message implying a wheel speed above this is refused as corrupt.
+  double max_plausible_wheel_speed_m_per_s = 1.0;
+};
+
+struct SpiralDemoOptions {
+  double turn_spacing_m = 0.2;     // radial distance between consecutive turns
+  double start_radius_m = 0.1;
+  double max_radius_m = 1.2;
+  double speed_m_per_s = 0.04;
+  double lookahead_m = 0.06;
+  double record_spacing_m = 0.15;  // a snapshot every this much path length
+  double time_limit_s = 3600.0;    // sim time
+  std::string output_dir;          // required
+  std::string arena_file;          // required (for the figure)
+};
+
+ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& source);
+PanoramaRendererOptions parsePanoramaRendererOptions(const YAML::Node& node, const std::string& source);
+OdometryOptions parseOdometryOptions(const YAML::Node& node, const std::string& source);
+SpiralDemoOptions parseSpiralDemoOptions(const YAML::Node& node, const std::string& source);
+
+}  // namespace vgn

@@ -1,0 +1,76 @@
+#include "view_graph_nav/ros/conversions.h"
+
+#include <cmath>
+
+namespace vgn {
+
+geometry_msgs::Pose toPoseMsg(const Pose2& pose) {
+  geometry_msgs::Pose msg;
+  msg.position.x = pose.x;
+  msg.position.y = pose.y;
+  msg.position.z = 0.0;
+  msg.orientation.w = std::cos(pose.theta / 2.0);
+  msg.orientation.z = std::sin(pose.theta / 2.0);
+  return msg;
+}
+
+geometry_msgs::Transform toTransformMsg(const Pose2& pose) {
+  const geometry_msgs::Pose p = toPoseMsg(pose);
+  geometry_msgs::Transform t;
+  t.translation.x = p.position.x;
+  t.translation.y = p.position.y;
+  t.translation.z = 0.0;
+  t.rotation = p.orientation;
+  return t;
+}
+
+bool fromPoseMsg(const geometry_msgs::Pose& msg, Pose2* pose) {
+  const auto& q = msg.orientation;
+  const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
+  if (!std::isfinite(msg.position.x) || !std::isfinite(msg.position.y) || !std::isfinite(norm) || norm < 1e-9) {
+    return false;
+  }
+  // Yaw of the rotation (ZYX convention).
+  const double yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z) / (norm * norm));
+  *pose = {msg.position.x, msg.position.y, wrapAngle(yaw)};
+  return true;
+}
+
+bool fromPose2DMsg(const geometry_msgs::Pose2D& msg, Pose2* pose) {
+  if (!std::isfinite(msg.x) || !std::isfinite(msg.y) || !std::isfinite(msg.theta)) return false;
+  *pose = {msg.x, msg.y, wrapAngle(msg.theta)};
+  return true;
+}
+
+Covariance6 toCovariance6(const Eigen::Matrix3d& covariance) {
+  Covariance6 out{};
+  const int index[3] = {0, 1, 5};
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out[static_cast<std::size_t>(index[r] * 6 + index[c])] = covariance(r, c);
+  }
+  for (int axis : {2, 3, 4}) out[static_cast<std::size_t>(axis * 6 + axis)] = kUnestimatedVariance;
+  return out;
+}
+
+Eigen::Matrix3d fromCovariance6(const Covariance6& covariance) {
+  Eigen::Matrix3d out;
+  const int index[3] = {0, 1, 5};
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) out(r, c) = covariance[static_cast<std::size_t>(index[r] * 6 + index[c])];
+  }
+  return out;
+}
+
+view_graph_nav::Snapshot toSnapshotMsg(const Snapshot& snapshot) {
+  view_graph_nav::Snapshot msg;
+  msg.intensities.assign(snapshot.values.begin(), snapshot.values.end());
+  return msg;
+}
+
+Snapshot fromSnapshotMsg(const view_graph_nav::Snapshot& msg) {
+  Snapshot s;
+  s.values.assign(msg.intensities.begin(), msg.intensities.end());
+  return s;
+}
+
+}  // namespace vgn

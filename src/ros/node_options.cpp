@@ -1,0 +1,111 @@
+#include "view_graph_nav/ros/node_options.h"
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
+
+namespace vgn {
+
+namespace {
+
+std::uint64_t parseSeed(const YamlReader& r, std::uint64_t fallback) {
+  const int seed = r.optionalInt("seed", static_cast<int>(fallback));
+  if (seed < 0) r.fail("seed", "an integer >= 0", std::to_string(seed));
+  return static_cast<std::uint64_t>(seed);
+}
+
+// Keys every node may carry but does not read itself (set by roslaunch or shared launch args).
+const std::set<std::string> kIgnored = {"use_sim_time"};
+
+std::set<std::string> withIgnored(std::set<std::string> keys) {
+  keys.insert(kIgnored.begin(), kIgnored.end());
+  return keys;
+}
+
+}  // namespace
+
+ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"arena_file", "robot_file", "step_s", "real_time_factor", "seed",
+                                   "encoder_rate_hz", "ir_rate_hz", "ground_truth_rate_hz", "cmd_vel_timeout_s",
+                                   "world_frame", "base_frame", "map_frame", "publish_world_to_map"}));
+  ArenaSimOptions o;
+  o.arena_file = r.requiredString("arena_file");
+  o.robot_file = r.requiredString("robot_file");
+  o.step_s = r.positiveDouble("step_s", o.step_s);
+  o.real_time_factor = r.nonNegativeDouble("real_time_factor", o.real_time_factor);
+  o.seed = parseSeed(r, o.seed);
+  o.encoder_rate_hz = r.positiveDouble("encoder_rate_hz", o.encoder_rate_hz);
+  o.ir_rate_hz = r.positiveDouble("ir_rate_hz", o.ir_rate_hz);
+  o.ground_truth_rate_hz = r.positiveDouble("ground_truth_rate_hz", o.ground_truth_rate_hz);
+  o.cmd_vel_timeout_s = r.positiveDouble("cmd_vel_timeout_s", o.cmd_vel_timeout_s);
+  o.world_frame = r.optionalString("world_frame", o.world_frame);
+  o.base_frame = r.optionalString("base_frame", o.base_frame);
+  o.map_frame = r.optionalString("map_frame", o.map_frame);
+  o.publish_world_to_map = r.optionalBool("publish_world_to_map", o.publish_world_to_map);
+  for (const char* key : {"encoder_rate_hz", "ir_rate_hz", "ground_truth_rate_hz"}) {
+    if (r.optionalDouble(key, 1.0) * o.step_s > 1.0 + 1e-9) {
+      r.fail(key, "at most 1 / step_s = " + std::to_string(1.0 / o.step_s) + " Hz (one message per physics step)",
+             std::to_string(r.optionalDouble(key, 1.0)));
+    }
+  }
+  return o;
+}
+
+PanoramaRendererOptions parsePanoramaRendererOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"arena_file", "robot_file", "rate_hz", "seed", "image_rows", "frame_id"}));
+  PanoramaRendererOptions o;
+  o.arena_file = r.requiredString("arena_file");
+  o.robot_file = r.requiredString("robot_file");
+  o.rate_hz = r.positiveDouble("rate_hz", o.rate_hz);
+  o.seed = parseSeed(r, o.seed);
+  o.image_rows = r.positiveInt("image_rows", o.image_rows);
+  o.frame_id = r.optionalString("frame_id", o.frame_id);
+  return o;
+}
+
+OdometryOptions parseOdometryOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"robot_file", "alpha1", "alpha2", "alpha3", "alpha4", "segment_length_m",
+                                   "segment_angle_deg", "odom_frame", "base_frame", "publish_tf",
+                                   "max_plausible_wheel_speed_m_per_s"}));
+  OdometryOptions o;
+  o.robot_file = r.requiredString("robot_file");
+  OdometryMotionModel& m = o.integrator.model;
+  m.alpha1 = r.nonNegativeDouble("alpha1", m.alpha1);
+  m.alpha2 = r.nonNegativeDouble("alpha2", m.alpha2);
+  m.alpha3 = r.nonNegativeDouble("alpha3", m.alpha3);
+  m.alpha4 = r.nonNegativeDouble("alpha4", m.alpha4);
+  o.integrator.segment_length_m = r.positiveDouble("segment_length_m", o.integrator.segment_length_m);
+  o.integrator.segment_angle_rad =
+      degToRad(r.positiveDouble("segment_angle_deg", radToDeg(o.integrator.segment_angle_rad)));
+  o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
+  o.base_frame = r.optionalString("base_frame", o.base_frame);
+  o.publish_tf = r.optionalBool("publish_tf", o.publish_tf);
+  o.max_plausible_wheel_speed_m_per_s =
+      r.positiveDouble("max_plausible_wheel_speed_m_per_s", o.max_plausible_wheel_speed_m_per_s);
+  return o;
+}
+
+SpiralDemoOptions parseSpiralDemoOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"turn_spacing_m", "start_radius_m", "max_radius_m", "speed_m_per_s",
+                                   "lookahead_m", "record_spacing_m", "time_limit_s", "output_dir", "arena_file"}));
+  SpiralDemoOptions o;
+  o.turn_spacing_m = r.positiveDouble("turn_spacing_m", o.turn_spacing_m);
+  o.start_radius_m = r.positiveDouble("start_radius_m", o.start_radius_m);
+  o.max_radius_m = r.positiveDouble("max_radius_m", o.max_radius_m);
+  o.speed_m_per_s = r.positiveDouble("speed_m_per_s", o.speed_m_per_s);
+  o.lookahead_m = r.positiveDouble("lookahead_m", o.lookahead_m);
+  o.record_spacing_m = r.positiveDouble("record_spacing_m", o.record_spacing_m);
+  o.time_limit_s = r.positiveDouble("time_limit_s", o.time_limit_s);
+  o.output_dir = r.requiredString("output_dir");
+  o.arena_file = r.requiredString("arena_file");
+  if (o.max_radius_m <= o.start_radius_m) {
+    r.fail("max_radius_m", "a radius larger than start_radius_m (" + std::to_string(o.start_radius_m) + ")",
+           std::to_string(o.max_radius_m));
+  }
+  return o;
+}
+
+}  // namespace vgn
