@@ -1,0 +1,187 @@
+// Every shipped config file loads with the parser that the project uses for it (cartographer_ros
+// configuration_files_test style). A new YAML file under config/ must be added to the dispatch below.
+#include <cstdio>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
+#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/sim/arena.h"
+#include "view_graph_nav/sim/robot_description.h"
+
+namespace vgn {
+namespace {
+
+const std::string kConfig = std::string(VGN_SOURCE_DIR) + "/config";
+
+// A node's YAML plus the keys launch files set (file paths), as the node would see its parameters.
+YAML::Node withLaunchKeys(const std::string& path) {
+  YAML::Node node = loadYamlFile(path);
+  node["arena_file"] = kConfig + "/arenas/cluttered_300x300.yaml";
+  node["robot_file"] = kConfig + "/robot.yaml";
+  node["output_dir"] = "/tmp/unused";
+  return node;
+}
+
+TEST(ConfigurationFiles, EveryShippedYamlLoads) {
+  int checked = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(kConfig)) {
+    if (!entry.is_regular_file()) continue;
+    const std::string path = entry.path().string();
+    const std::string name = entry.path().filename().string();
+    const std::string folder = entry.path().parent_path().filename().string();
+    SCOPED_TRACE(path);
+    if (entry.path().extension() == ".rviz") {
+      EXPECT_NO_THROW(loadYamlFile(path));  // rviz configs are YAML
+      ++checked;
+      continue;
+    }
+    if (entry.path().extension() != ".yaml") continue;
+    if (folder == "arenas") {
+      EXPECT_NO_THROW(loadArena(path));
+    } else if (name == "robot.yaml") {
+      EXPECT_NO_THROW(loadRobotDescription(path));
+    } else if (name == "arena_sim.yaml") {
+      YAML::Node n = withLaunchKeys(path);
+      n.remove("output_dir");
+      EXPECT_NO_THROW(parseArenaSimOptions(n, path));
+    } else if (name == "panorama_renderer.yaml") {
+      YAML::Node n = withLaunchKeys(path);
+      n.remove("output_dir");
+      EXPECT_NO_THROW(parsePanoramaRendererOptions(n, path));
+    } else if (name == "odometry.yaml") {
+      YAML::Node n = withLaunchKeys(path);
+      n.remove("output_dir");
+      n.remove("arena_file");
+      EXPECT_NO_THROW(parseOdometryOptions(n, path));
+    } else if (name == "spiral_demo.yaml") {
+      YAML::Node n = withLaunchKeys(path);
+      n.remove("robot_file");
+      EXPECT_NO_THROW(parseSpiralDemoOptions(n, path));
+    } else {
+      ADD_FAILURE() << "no parser is known for " << path << ": add it to this test";
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 8);
+}
+
+TEST(ConfigurationFiles, OdometryAlphasMatchTheEncoderModel) {
+  // config/odometry.yaml derives its alphas from the robot's encoder noise; keep them in step.
+  const RobotDescription robot = loadRobotDescription(kConfig + "/robot.yaml");
+  YAML::Node n = loadYamlFile(kConfig + "/odometry.yaml");
+  n["robot_file"] = kConfig + "/robot.yaml";
+  const OdometryOptions o = parseOdometryOptions(n, "odometry.yaml");
+  const double k = robot.encoders.random_variance_per_m;
+  const double b = robot.drive.wheel_base_m;
+  const double L = o.integrator.segment_length_m;
+  const double A = o.integrator.segment_angle_rad;
+  EXPECT_NEAR(o.integrator.model.alpha3, k / (2 * L), 0.02 * k / (2 * L));
+  EXPECT_NEAR(o.integrator.model.alpha2, k / (b * b * L), 0.02 * k / (b * b * L));
+  EXPECT_NEAR(o.integrator.model.alpha1, k / (b * A), 0.02 * k / (b * A));
+  EXPECT_NEAR(o.integrator.model.alpha4, k * b / (4 * A), 0.02 * k * b / (4 * A));
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(NodeOptions, RequiredUnknownAndInvalidKeysAreRefusedWithTheKey) {
+  YAML::Node n;
+  n["robot_file"] = "r.yaml";
+  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("sim params: arena_file: expected a string"),
+            std::string::npos);
+  n["arena_file"] = "a.yaml";
+  EXPECT_NO_THROW(parseArenaSimOptions(n, "sim params"));
+  n["real_time_factr"] = 2.0;
+  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("real_time_factr: unknown key"),
+            std::string::npos);
+  n.remove("real_time_factr");
+  n["real_time_factor"] = -1.0;
+  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("real_time_factor: expected a number >= 0"),
+            std::string::npos);
+  n["real_time_factor"] = 0.0;  // as fast as possible
+  EXPECT_DOUBLE_EQ(parseArenaSimOptions(n, "sim params").real_time_factor, 0.0);
+  n["encoder_rate_hz"] = 500.0;  // faster than one per 10 ms step
+  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("encoder_rate_hz: expected at most"),
+            std::string::npos);
+  n["encoder_rate_hz"] = "fast";
+  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("encoder_rate_hz: expected a number, got 'fast'"),
+            std::string::npos);
+}
+
+TEST(NodeOptions, OdometryDegreesAndAlphas) {
+  YAML::Node n;
+  n["robot_file"] = "r.yaml";
+  n["segment_angle_deg"] = 90.0;
+  n["alpha2"] = 0.5;
+  const OdometryOptions o = parseOdometryOptions(n, "odom");
+  EXPECT_NEAR(o.integrator.segment_angle_rad, kPi / 2, 1e-12);
+  EXPECT_DOUBLE_EQ(o.integrator.model.alpha2, 0.5);
+  n["alpha1"] = -0.1;
+  EXPECT_NE(errorOf([&] { parseOdometryOptions(n, "odom"); }).find("odom: alpha1: expected a number >= 0"),
+            std::string::npos);
+}
+
+TEST(NodeOptions, SpiralRadiiMustBeOrdered) {
+  YAML::Node n;
+  n["output_dir"] = "/tmp/x";
+  n["arena_file"] = "a.yaml";
+  n["start_radius_m"] = 0.5;
+  n["max_radius_m"] = 0.4;
+  EXPECT_NE(errorOf([&] { parseSpiralDemoOptions(n, "demo"); }).find("demo: max_radius_m: expected a radius larger"),
+            std::string::npos);
+}
+
+TEST(RobotDescription, RefusesBadValuesNamingFileAndKey) {
+  YAML::Node n = loadYamlFile(kConfig + "/robot.yaml");
+  n["drive"]["wheel_base_m"] = -0.05;
+  EXPECT_NE(errorOf([&] { parseRobotDescription(n, "robot.yaml"); }).find("robot.yaml: drive.wheel_base_m: expected a positive"),
+            std::string::npos);
+  n = loadYamlFile(kConfig + "/robot.yaml");
+  n["camera"]["pixelz"] = 72;
+  EXPECT_NE(errorOf([&] { parseRobotDescription(n, "robot.yaml"); }).find("camera.pixelz: unknown key"), std::string::npos);
+  n = loadYamlFile(kConfig + "/robot.yaml");
+  n["ir"]["sensors"][2] = YAML::Load("[0.1, 0.2]");
+  EXPECT_NE(errorOf([&] { parseRobotDescription(n, "robot.yaml"); }).find("ir.sensors[2]"), std::string::npos);
+  n = loadYamlFile(kConfig + "/robot.yaml");
+  n["format"] = "something/else";
+  EXPECT_NE(errorOf([&] { parseRobotDescription(n, "robot.yaml"); }).find("format: expected 'view_graph_nav/robot'"),
+            std::string::npos);
+}
+
+TEST(RobotDescription, ShippedValuesAreTheKheperaOnes) {
+  const RobotDescription r = loadRobotDescription(kConfig + "/robot.yaml");
+  EXPECT_DOUBLE_EQ(r.drive.body_radius_m, 0.0275);
+  EXPECT_EQ(r.ir.sensors.size(), 8u);
+  EXPECT_NEAR(r.ir.sensors[0].bearing_rad, kPi / 2, 1e-12);
+  EXPECT_EQ(r.camera.pixels, 72);
+  EXPECT_DOUBLE_EQ(r.encoders.ticks_per_m, r.drive.ticks_per_m);
+}
+
+TEST(YamlFiles, SyntaxErrorNamesFileAndLine) {
+  const std::string path = (std::filesystem::temp_directory_path() / "vgn_bad_syntax.yaml").string();
+  {
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("a: 1\nb: [1, 2\nc: 3\n", f);
+    std::fclose(f);
+  }
+  const std::string message = errorOf([&] { loadYamlFile(path); });
+  EXPECT_NE(message.find(path + ": line "), std::string::npos) << message;
+  std::filesystem::remove(path);
+  EXPECT_NE(errorOf([&] { loadYamlFile("/nonexistent/x.yaml"); }).find("/nonexistent/x.yaml: cannot open"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace vgn
