@@ -10,6 +10,8 @@
   <arg name="rviz_config" default="$(find view_graph_nav)/config/rviz/sim.rviz"/>
   <arg name="map_to_odom" default="true" doc="publish an identity map → odom while no graph_mapper runs"/>
   <arg name="required" default="true" doc="shut the launch down when arena_sim exits"/>
+  <arg name="renderer" default="true" doc="start panorama_renderer"/>
+  <arg name="odometry" default="true" doc="start odometry"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -21,14 +23,14 @@
     <param name="real_time_factor" value="$(arg rate)"/>
   </node>
 
-  <node pkg="view_graph_nav" type="panorama_renderer" name="panorama_renderer" output="screen">
+  <node if="$(arg renderer)" pkg="view_graph_nav" type="panorama_renderer" name="panorama_renderer" output="screen">
     <rosparam file="$(find view_graph_nav)/config/panorama_renderer.yaml" command="load"/>
     <param name="arena_file" value="$(arg arena)"/>
     <param name="robot_file" value="$(arg robot)"/>
     <param name="seed" value="$(eval int(arg('seed')) + 1)"/>
   </node>
 
-  <node pkg="view_graph_nav" type="odometry" name="odometry" output="screen">
+  <node if="$(arg odometry)" pkg="view_graph_nav" type="odometry" name="odometry" output="screen">
     <rosparam file="$(find view_graph_nav)/config/odometry.yaml" command="load"/>
     <param name="robot_file" value="$(arg robot)"/>
   </node>

@@ -48,13 +48,13 @@ struct OdometryOptions {
 };
 
 struct SpiralDemoOptions {
-  double turn_spacing_m = 0.2;     // radial distance between consecutive turns
+  double turn_spacing_m = 0.25;    // radial distance between consecutive turns
   double start_radius_m = 0.1;
-  double max_radius_m = 1.2;
-  double speed_m_per_s = 0.04;
+  double max_radius_m = 1.1;
+  double speed_m_per_s = 0.06;
   double lookahead_m = 0.06;
-  double record_spacing_m = 0.15;  // a snapshot every this much path length
-  double time_limit_s = 3600.0;    // sim time
+  double record_spacing_m = 0.2;   // a snapshot every this much path length
+  double time_limit_s = 1200.0;    // sim time
   std::string output_dir;          // required
   std::string arena_file;          // required (for the figure)
 };
