@@ -29,9 +29,9 @@ ArenaSimNode::ArenaSimNode(const ArenaSimOptions& options, ros::NodeHandle nh, r
   previous_pose_ = sim_->pose();
 
   clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-  ground_truth_pub_ = nh_.advertise<nav_msgs::Odometry>("base_pose_ground_truth", 10);
-  encoders_pub_ = nh_.advertise<view_graph_nav::WheelEncoders>("wheel_encoders", 50);
-  ir_pub_ = nh_.advertise<view_graph_nav::IrReadings>("ir", 10);
+  ground_truth_pub_ = nh_.advertise<nav_msgs::Odometry>("base_pose_ground_truth", 100);
+  encoders_pub_ = nh_.advertise<view_graph_nav::WheelEncoders>("wheel_encoders", 500);
+  ir_pub_ = nh_.advertise<view_graph_nav::IrReadings>("ir", 50);
   markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("arena_markers", 1, /*latch=*/true);
   cmd_vel_sub_ = nh_.subscribe("cmd_vel", 10, &ArenaSimNode::onCmdVel, this);
   reset_srv_ = private_nh_.advertiseService("reset", &ArenaSimNode::onReset, this);

@@ -12,8 +12,8 @@ OdometryNode::OdometryNode(const OdometryOptions& options, ros::NodeHandle nh, r
     : options_(options),
       odometry_(loadRobotDescription(options.robot_file).drive, options.integrator,
                 options.max_plausible_wheel_speed_m_per_s) {
-  odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 20);
-  encoders_sub_ = nh.subscribe("wheel_encoders", 100, &OdometryNode::onEncoders, this);
+  odom_pub_ = nh.advertise<nav_msgs::Odometry>("odom", 100);
+  encoders_sub_ = nh.subscribe("wheel_encoders", 1000, &OdometryNode::onEncoders, this);
   reset_srv_ = private_nh.advertiseService("reset", &OdometryNode::onReset, this);
   ROS_INFO("odometry: alphas %g %g %g %g, segments of %.3f m / %.1f deg", options_.integrator.model.alpha1,
            options_.integrator.model.alpha2, options_.integrator.model.alpha3, options_.integrator.model.alpha4,

@@ -18,7 +18,7 @@ PanoramaRendererNode::PanoramaRendererNode(const PanoramaRendererOptions& option
   renderer_ = std::make_unique<PanoramaRenderer>(arena, robot.camera);
   snapshot_pub_ = nh.advertise<view_graph_nav::Snapshot>("snapshot", 10);
   image_pub_ = nh.advertise<sensor_msgs::Image>("snapshot_image", 2);
-  ground_truth_sub_ = nh.subscribe("base_pose_ground_truth", 20, &PanoramaRendererNode::onGroundTruth, this);
+  ground_truth_sub_ = nh.subscribe("base_pose_ground_truth", 200, &PanoramaRendererNode::onGroundTruth, this);
   ROS_INFO("panorama_renderer: %d pixels at %.1f Hz (sim time) in arena '%s'", robot.camera.pixels, options_.rate_hz,
            arena.name.c_str());
 }
