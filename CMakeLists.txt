@@ -11,17 +11,23 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(VGN_WARNINGS -Wall -Wextra -Wpedantic)
 
 set(VGN_CATKIN_COMPONENTS
-  roscpp std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs visualization_msgs rosgraph_msgs tf2 tf2_ros)
+  roscpp std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs visualization_msgs rosgraph_msgs tf2 tf2_ros
+  actionlib actionlib_msgs)
 find_package(catkin REQUIRED COMPONENTS ${VGN_CATKIN_COMPONENTS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(box2d REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Ceres REQUIRED)
 
-add_message_files(FILES Snapshot.msg WheelEncoders.msg IrReadings.msg)
-add_service_files(FILES SetPose.srv)
-generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+add_message_files(FILES
+  HeadingMeasurement.msg IrReadings.msg PoseRelation.msg Snapshot.msg TripletMeasurement.msg ViewGraph.msg
+  ViewGraphEdge.msg ViewGraphNode.msg WheelEncoders.msg)
+add_service_files(FILES
+  AddNode.srv AddRelation.srv GetGraph.srv GraphFile.srv Localize.srv MarkEdge.srv Optimize.srv SetPose.srv)
+add_action_files(FILES Home.action Move.action)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -42,17 +48,30 @@ add_library(view_graph_nav_core
   src/sim/simulation.cpp
   src/sim/world.cpp
   src/vision/panorama_renderer.cpp
+  src/vision/snapshot_ops.cpp
+  src/vision/warping.cpp
   src/motion/diff_drive.cpp
   src/motion/motion_model.cpp
+  src/motion/obstacle_avoidance.cpp
   src/motion/path_integrator.cpp
+  src/motion/polar_move.cpp
   src/motion/wheel_odometry.cpp
+  src/graph/embedding.cpp
+  src/graph/embedding_costs.cpp
+  src/graph/graph_mapper.cpp
+  src/graph/pose_graph.cpp
+  src/graph/relaxation.cpp
+  src/graph/synthetic_graph.cpp
+  src/graph/view_graph.cpp
+  src/graph/view_graph_io.cpp
   src/experiments/figures.cpp
+  src/experiments/metrics.cpp
   src/experiments/spiral.cpp
   src/experiments/spiral_run.cpp
   src/experiments/trajectory_io.cpp)
 target_include_directories(view_graph_nav_core PUBLIC include)
 target_include_directories(view_graph_nav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(view_graph_nav_core PUBLIC box2d::box2d yaml-cpp ${OpenCV_LIBS})
+target_link_libraries(view_graph_nav_core PUBLIC box2d::box2d yaml-cpp ${OpenCV_LIBS} Ceres::ceres)
 target_compile_options(view_graph_nav_core PRIVATE ${VGN_WARNINGS})
 
 # ---------------------------------------------------------------------------------------------------
@@ -60,6 +79,7 @@ target_compile_options(view_graph_nav_core PRIVATE ${VGN_WARNINGS})
 add_library(view_graph_nav_ros
   src/ros/arena_sim_node.cpp
   src/ros/conversions.cpp
+  src/ros/graph_mapper_node.cpp
   src/ros/node_options.cpp
   src/ros/odometry_node.cpp
   src/ros/panorama_renderer_node.cpp
@@ -70,7 +90,7 @@ target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_core ${catkin_LIB
 target_compile_options(view_graph_nav_ros PRIVATE ${VGN_WARNINGS})
 add_dependencies(view_graph_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
-set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo)
+set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper)
 foreach(node ${VGN_NODES})
   add_executable(${node} src/nodes/${node}_node.cpp)
   target_link_libraries(${node} view_graph_nav_ros)
@@ -99,6 +119,8 @@ if(CATKIN_ENABLE_TESTING)
     diff_drive
     figures
     geometry
+    graph_mapper
+    metrics
     motion_model
     panorama_renderer
     path_integrator
@@ -123,6 +145,7 @@ if(CATKIN_ENABLE_TESTING)
   target_compile_options(test_sim_integration PRIVATE ${VGN_WARNINGS})
   add_dependencies(test_sim_integration ${VGN_NODES})
   add_rostest(test/integration/malformed_arena.test DEPENDENCIES arena_sim)
+  add_rostest(test/integration/mapper.test DEPENDENCIES graph_mapper)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

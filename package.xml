@@ -22,10 +22,14 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
+  <depend>actionlib</depend>
+  <depend>actionlib_msgs</depend>
   <depend>eigen</depend>
   <depend>box2d</depend>
   <depend>libopencv-dev</depend>
   <depend>yaml-cpp</depend>
+  <depend>libceres-dev</depend>
+  <depend>suitesparse</depend>
 
   <build_depend>message_generation</build_depend>
   <build_depend>libcli11-dev</build_depend>

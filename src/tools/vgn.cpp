@@ -1,5 +1,7 @@
 // vgn: the in-process command-line tool. The same core code as the nodes, without ROS, for checks,
 // experiments and reproducible runs (same seed, same numbers).
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <string>
@@ -12,6 +14,10 @@
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/experiments/figures.h"
+#include "view_graph_nav/experiments/metrics.h"
+#include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/pose_graph.h"
+#include "view_graph_nav/graph/view_graph_io.h"
 #include "view_graph_nav/sim/arena.h"
 #include "view_graph_nav/sim/robot_description.h"
 #include "view_graph_nav/vision/panorama_renderer.h"
@@ -64,6 +70,94 @@ int render(const std::string& arena_file, const std::string& robot_file, const s
   return 0;
 }
 
+// Relaxation as the only solver: sweeps of eq. 19 started at every node in turn, until a sweep moves
+// the nodes by less than the threshold in total or `max_sweeps` is reached.
+vgn::SolveReport relaxWholeGraph(vgn::ViewGraph* graph, int max_sweeps) {
+  vgn::SolveReport report;
+  const auto start = std::chrono::steady_clock::now();
+  vgn::RelaxationOptions options;
+  options.max_node_updates = 50;
+  for (int sweep = 0; sweep < max_sweeps; ++sweep) {
+    double moved = 0.0;
+    for (vgn::NodeId v = 0; v < graph->nodeCount(); ++v) moved += vgn::relaxLocally(graph, v, options).total_move_m;
+    report.iterations = sweep + 1;
+    if (moved < 1e-6 * std::max(1, graph->nodeCount())) {
+      report.converged = true;
+      break;
+    }
+  }
+  report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.message = report.converged ? "relaxation converged" : "relaxation stopped at the sweep limit";
+  return report;
+}
+
+bool isViewGraphFile(const std::string& path) {
+  // The own format is YAML; its first key names it (comments may come before it).
+  const std::string text = vgn::readFile(path);
+  return text.find("format: view_graph_nav/view_graph") != std::string::npos &&
+         text.find("EDGE_SE2") == std::string::npos && text.find("EDGE2") == std::string::npos;
+}
+
+int optimize(const std::string& in, const std::string& method, const std::string& out, const std::string& truth_file,
+             int max_sweeps) {
+  const bool own_format = isViewGraphFile(in);
+  vgn::PoseGraph2D pose_graph;
+  vgn::ViewGraph graph;
+  if (own_format) {
+    graph = vgn::loadViewGraph(in);
+  } else {
+    pose_graph = vgn::readPoseGraph(in);
+    graph = vgn::viewGraphFromPoseGraph(pose_graph);
+  }
+  auto chi2 = [&](const vgn::ViewGraph& g) {
+    if (own_format) return vgn::g2oChi2(vgn::posesOf(g));
+    vgn::PoseGraph2D p = pose_graph;
+    p.poses = vgn::nodePoses(g);
+    return p.format == vgn::PoseGraphFormat::kG2o ? vgn::g2oChi2(p) : vgn::toroChi2(p);
+  };
+  const char* convention = own_format || pose_graph.format == vgn::PoseGraphFormat::kG2o ? "g2o" : "toro";
+  std::printf("%s: %d nodes, %zu pose relations, %zu triplets, %zu headings\n", in.c_str(), graph.nodeCount(),
+              graph.poseRelations().size(), graph.triplets().size(), graph.headings().size());
+  std::printf("initial  chi2 (%s convention) %.6g\n", convention, chi2(graph));
+  vgn::SolveReport report;
+  if (method == "se2") {
+    report = vgn::solveSe2Batch(&graph);
+  } else if (method == "triplet-batch") {
+    report = vgn::solveTripletBatch(&graph);
+  } else if (method == "triplet-relax") {
+    report = relaxWholeGraph(&graph, max_sweeps);
+  } else {
+    throw vgn::InvalidArgument("--method: expected triplet-relax, triplet-batch or se2, got '" + method + "'");
+  }
+  std::printf("method   %s: %s\n", method.c_str(), report.message.c_str());
+  std::printf("final    chi2 (%s convention) %.6g\n", convention, chi2(graph));
+  std::printf("time     %.3f s, iterations %d\n", report.time_s, report.iterations);
+  std::printf("objective: position Q_p %.6g, heading Q_r %.6g\n", vgn::positionObjective(graph),
+              vgn::headingObjective(graph));
+  if (!truth_file.empty()) {
+    const vgn::PoseGraph2D truth = vgn::readPoseGraph(truth_file);
+    if (static_cast<int>(truth.poses.size()) != graph.nodeCount()) {
+      throw vgn::InvalidArgument("--ground-truth: " + truth_file + " has " + std::to_string(truth.poses.size()) +
+                                 " poses, the graph " + std::to_string(graph.nodeCount()));
+    }
+    const vgn::PoseErrors e = vgn::poseErrors(vgn::nodePoses(graph), truth.poses, false);
+    std::printf("ground truth (rigid alignment): position RMSE %.4f m (max %.4f m), heading RMSE %.4f rad\n",
+                e.position_rmse_m, e.max_position_error_m, e.heading_rmse_rad);
+  }
+  if (!out.empty()) {
+    if (own_format) {
+      vgn::saveViewGraph(graph, out);
+    } else {
+      vgn::PoseGraph2D result = pose_graph;
+      result.poses = vgn::nodePoses(graph);
+      result.had_vertices = true;
+      vgn::writePoseGraph(result, out);
+    }
+    std::printf("wrote %s\n", out.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,11 +198,24 @@ int main(int argc, char** argv) {
   rend->add_flag("--noise", noise, "add the camera's image noise");
   rend->add_option("--out", out_folder, "result folder");
 
+  std::string in_file;
+  std::string method = "triplet-batch";
+  std::string truth_file;
+  int max_sweeps = 50;
+  auto* opt = app.add_subcommand("optimize", "embed a view graph or a g2o/TORO pose graph");
+  opt->add_option("in", in_file, "view graph (own format) or .g2o / .graph pose graph")->required();
+  opt->add_option("--method", method, "triplet-relax, triplet-batch or se2")
+      ->check(CLI::IsMember({"triplet-relax", "triplet-batch", "se2"}));
+  opt->add_option("--out", out, "write the optimised graph here (same format as the input)");
+  opt->add_option("--ground-truth", truth_file, "pose graph with the true poses (errors after rigid alignment)");
+  opt->add_option("--max-sweeps", max_sweeps, "triplet-relax: maximum number of sweeps over all nodes");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check) return checkArena(arena_path, robot_radius);
     if (*generate) return generateArena(gen, seed, out);
     if (*rend) return render(arena_path, robot_file, pose, seed, noise, out_folder);
+    if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;

@@ -63,6 +63,8 @@ TEST(ConfigurationFiles, EveryShippedYamlLoads) {
       YAML::Node n = withLaunchKeys(path);
       n.remove("robot_file");
       EXPECT_NO_THROW(parseSpiralDemoOptions(n, path));
+    } else if (name == "graph_mapper.yaml") {
+      EXPECT_NO_THROW(parseGraphMapperNodeOptions(loadYamlFile(path), path));
     } else {
       ADD_FAILURE() << "no parser is known for " << path << ": add it to this test";
     }

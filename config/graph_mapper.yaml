@@ -1,0 +1,10 @@
+# graph_mapper parameters (private namespace).
+map_frame: map
+odom_frame: odom
+tf_rate_hz: 20.0              # map → odom publication rate (sim time)
+tf_future_s: 0.1              # the correction is stamped this far ahead, as REP-105 localizers do
+move_threshold_m: 1.0e-4      # relaxation: a node that moved more queues its neighbours (eq. 19)
+total_move_threshold_m: 1.0e-5
+max_node_updates: 200         # relaxation cap per measurement
+max_iterations: 200           # batch optimisation (optimize service)
+node_marker_size_m: 0.03

@@ -1,0 +1,78 @@
+// The metric embedding of a view graph (paper §3, notes §3–4): three solvers on the same measurements.
+//   1. local relaxation (eq. 19): small Ceres problems around the node with a new measurement;
+//   2. the full batch of eqs 10 (positions from triplet dot/cross products) and 18 (headings), in Ceres
+//      with SPARSE_NORMAL_CHOLESKY (SuiteSparse);
+//   3. the standard SE(2) pose-graph objective of eq. 9 (Lu–Milios), the baseline, weighted by a correct
+//      square root of the information matrix.
+// Gauge: P_0 = (0, 0, 0) and y_1 = 0 for the triplet objective (positions are invariant to translation
+// and rotation), φ_0 = 0 for the heading objective, P_0 fixed for the SE(2) objective.
+#pragma once
+
+#include <string>
+
+#include "view_graph_nav/graph/view_graph.h"
+
+namespace vgn {
+
+struct EmbeddingOptions {
+  double dot_variance_floor = 1e-10;      // σ²_s floor [m⁴]
+  double cross_variance_floor = 1e-10;    // σ²_d floor [m⁴]
+  double heading_variance_floor = 1e-8;   // σ²_Δω floor [rad²]
+  int max_iterations = 200;
+  double function_tolerance = 1e-12;
+  double gradient_tolerance = 1e-12;
+  double parameter_tolerance = 1e-12;
+  int threads = 1;
+};
+
+struct SolveReport {
+  bool converged = false;
+  int iterations = 0;
+  double initial_cost = 0.0;  // ½ Σ r² as Ceres reports it
+  double final_cost = 0.0;
+  double time_s = 0.0;
+  std::string message;
+};
+
+// The observed dot and cross products of a triplet and their first-order variances (notes §3, with
+// the cross-covariance between j and k), floored.
+struct TripletObservables {
+  double dot = 0.0;        // s^m = a·b, a = x_i − x_j = −x_j, b = x_k − x_j
+  double cross = 0.0;      // d^m = det(a, b)
+  double dot_variance = 0.0;
+  double cross_variance = 0.0;
+};
+TripletObservables tripletObservables(const TripletMeasurement& m, const EmbeddingOptions& options = {});
+
+// Q_p of eq. 10 and Q_r of eq. 18 (weighted by 1/σ², notes §3) at the graph's current poses.
+double positionObjective(const ViewGraph& graph, const EmbeddingOptions& options = {});
+double headingObjective(const ViewGraph& graph, const EmbeddingOptions& options = {});
+
+// Batch solve of eqs 10 and 18, starting from the graph's current poses; writes the result back.
+SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options = {});
+// Batch solve of eq. 9 over the graph's pose relations (g2o's error convention
+// toVector(Z⁻¹(X_i⁻¹ X_j)), information = covariance⁻¹); writes the result back.
+SolveReport solveSe2Batch(ViewGraph* graph, const EmbeddingOptions& options = {});
+
+struct RelaxationOptions {
+  EmbeddingOptions embedding;
+  double move_threshold_m = 1e-4;        // a node that moved more than this queues its neighbours
+  double heading_threshold_rad = 1e-4;
+  double total_move_threshold_m = 1e-5;  // stop when a full pass moved less than this in total
+  int max_node_updates = 200;            // cap on single-node solves per call
+};
+
+struct RelaxationReport {
+  int node_updates = 0;
+  double total_move_m = 0.0;
+  double time_s = 0.0;
+  bool capped = false;
+};
+
+// Eq. 19: starting from node v (X_v = {v}), minimise Q over x_u only (a 2-variable Ceres problem with
+// the triplets that contain u, all other nodes fixed), then φ_u likewise; queue the neighbours of a
+// node that moved more than the threshold; stop when the queue is empty, the total movement is below
+// the threshold, or the cap is hit. Node 0 is never moved, and node 1 only along x.
+RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options = {});
+
+}  // namespace vgn

@@ -1,0 +1,143 @@
+// Triplet observables and their variances (eqs 11–14, notes §3), the residual functors' weights, the
+// Ceres cost functions, and the objectives Q_p (eq. 10), Q_r (eq. 18) and the SE(2) χ² (eq. 9).
+#include "view_graph_nav/graph/embedding_costs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <ceres/autodiff_cost_function.h>
+
+#include "view_graph_nav/core/errors.h"
+
+namespace vgn {
+
+TripletObservables tripletObservables(const TripletMeasurement& m, const EmbeddingOptions& options) {
+  // a = x_i − x_j = −x_j, b = x_k − x_j with x_i = 0 (the triplet is measured in i's frame).
+  const Eigen::Vector2d a = -m.x_j;
+  const Eigen::Vector2d b = m.x_k - m.x_j;
+  TripletObservables o;
+  o.dot = a.dot(b);
+  o.cross = a.x() * b.y() - a.y() * b.x();
+  // First-order variances (notes §3) over the 4×4 joint covariance of (x_j, y_j, x_k, y_k), including
+  // the cross-covariance C_jk; with C_jk = 0 they reduce to eqs 12 (σ_{x_j y_j}, typo fixed) and 14.
+  //   ∇_j s = 2x_j − x_i − x_k, ∇_k s = x_i − x_j;  ∇_j d = (y_i − y_k, x_k − x_i), ∇_k d = (y_j − y_i, x_i − x_j)
+  const double xj = m.x_j.x(), yj = m.x_j.y(), xk = m.x_k.x(), yk = m.x_k.y();
+  const Eigen::Vector4d grad_s(2.0 * xj - xk, 2.0 * yj - yk, -xj, -yj);
+  const Eigen::Vector4d grad_d(-yk, xk, yj, -xj);
+  o.dot_variance = std::max(grad_s.dot(m.covariance * grad_s), options.dot_variance_floor);
+  o.cross_variance = std::max(grad_d.dot(m.covariance * grad_d), options.cross_variance_floor);
+  return o;
+}
+
+TripletCost makeTripletCost(const TripletMeasurement& m, const EmbeddingOptions& options) {
+  const TripletObservables o = tripletObservables(m, options);
+  TripletCost c;
+  c.dot = o.dot;
+  c.cross = o.cross;
+  c.dot_weight = 1.0 / std::sqrt(o.dot_variance);
+  c.cross_weight = 1.0 / std::sqrt(o.cross_variance);
+  return c;
+}
+
+GoAndReturnCost makeGoAndReturnCost(const TripletMeasurement& m, const EmbeddingOptions& options) {
+  const TripletObservables o = tripletObservables(m, options);
+  GoAndReturnCost c;
+  c.dot = o.dot;
+  c.cross = o.cross;
+  c.dot_weight = 1.0 / std::sqrt(o.dot_variance);
+  c.cross_weight = 1.0 / std::sqrt(o.cross_variance);
+  return c;
+}
+
+HeadingCost makeHeadingCost(const HeadingMeasurement& m, const EmbeddingOptions& options) {
+  HeadingCost c;
+  c.delta = m.delta_rad;
+  c.weight = 1.0 / std::sqrt(std::max(m.variance_rad2, options.heading_variance_floor));
+  return c;
+}
+
+Eigen::Matrix3d upperSqrtInformation(const Eigen::Matrix3d& information) {
+  Eigen::LLT<Eigen::Matrix3d> llt(information);
+  if (llt.info() != Eigen::Success || !information.allFinite()) {
+    throw InvalidArgument("upperSqrtInformation: information matrix is not positive-definite");
+  }
+  // Ω = L Lᵀ, so U = Lᵀ gives UᵀU = Ω and ‖Ue‖² = eᵀΩe (not L, the pose_graph_2d example's mistake).
+  return llt.matrixU();
+}
+
+Se2Cost makeSe2Cost(const PoseRelation& relation) {
+  std::string why;
+  if (!isSymmetricPositiveDefinite(relation.covariance, &why)) {
+    throw InvalidArgument("makeSe2Cost: pose relation " + std::to_string(relation.from) + "->" +
+                          std::to_string(relation.to) + ": covariance " + why);
+  }
+  Se2Cost c;
+  c.delta = relation.delta.vector();
+  c.sqrt_information = upperSqrtInformation(relation.covariance.inverse());
+  return c;
+}
+
+Eigen::Vector3d se2Error(const Pose2& pose_i, const Pose2& pose_j, const Pose2& delta) {
+  const Pose2 e = between(delta, between(pose_i, pose_j));  // Z⁻¹ (X_i⁻¹ X_j), angle wrapped
+  return e.vector();
+}
+
+double se2Chi2(const ViewGraph& graph) {
+  double chi2 = 0.0;
+  for (const PoseRelation& r : graph.poseRelations()) {
+    const Eigen::Vector3d e = se2Error(graph.node(r.from).pose, graph.node(r.to).pose, r.delta);
+    chi2 += e.dot(r.covariance.ldlt().solve(e));
+  }
+  return chi2;
+}
+
+double positionObjective(const ViewGraph& graph, const EmbeddingOptions& options) {
+  // Q_p of eq. 10: Σ (s − s^m)²/σ_s² + (d − d^m)²/σ_d².
+  double q = 0.0;
+  double r[2];
+  for (const TripletMeasurement& m : graph.triplets()) {
+    const Eigen::Vector2d xi = graph.node(m.i).pose.position();
+    const Eigen::Vector2d xj = graph.node(m.j).pose.position();
+    if (m.k == m.i) {
+      makeGoAndReturnCost(m, options)(xi.data(), xj.data(), r);
+    } else {
+      const Eigen::Vector2d xk = graph.node(m.k).pose.position();
+      makeTripletCost(m, options)(xi.data(), xj.data(), xk.data(), r);
+    }
+    q += r[0] * r[0] + r[1] * r[1];
+  }
+  return q;
+}
+
+double headingObjective(const ViewGraph& graph, const EmbeddingOptions& options) {
+  // Q_r of eq. 18 with weights 1/σ²: Σ (2 − 2cos(φ_j − φ_i − Δω))/σ².
+  double q = 0.0;
+  double r;
+  for (const HeadingMeasurement& m : graph.headings()) {
+    const double phi_i = graph.node(m.from).pose.theta, phi_j = graph.node(m.to).pose.theta;
+    makeHeadingCost(m, options)(&phi_i, &phi_j, &r);
+    q += r * r;
+  }
+  return q;
+}
+
+ceres::CostFunction* newTripletCostFunction(const TripletMeasurement& m, const EmbeddingOptions& options) {
+  if (m.k == m.i) {
+    return new ceres::AutoDiffCostFunction<GoAndReturnCost, 2, 2, 2>(
+        new GoAndReturnCost(makeGoAndReturnCost(m, options)));
+  }
+  return new ceres::AutoDiffCostFunction<TripletCost, 2, 2, 2, 2>(new TripletCost(makeTripletCost(m, options)));
+}
+
+ceres::CostFunction* newHeadingCostFunction(const HeadingMeasurement& m, const EmbeddingOptions& options) {
+  return new ceres::AutoDiffCostFunction<HeadingCost, 1, 1, 1>(new HeadingCost(makeHeadingCost(m, options)));
+}
+
+ceres::CostFunction* newSe2CostFunction(const PoseRelation& relation) {
+  return new ceres::AutoDiffCostFunction<Se2Cost, 3, 3, 3>(new Se2Cost(makeSe2Cost(relation)));
+}
+
+}  // namespace vgn

@@ -1,0 +1,140 @@
+#include "view_graph_nav/graph/graph_mapper.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <Eigen/LU>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/graph/view_graph_io.h"
+#include "view_graph_nav/vision/snapshot_ops.h"
+
+namespace vgn {
+
+GraphMapper::GraphMapper(const GraphMapperOptions& options) : options_(options) {}
+
+Pose2 GraphMapper::mapFromOdom() const {
+  if (reference_ < 0 || !graph_.hasNode(reference_)) return map_from_odom_before_nodes_;
+  const ViewNode& n = graph_.node(reference_);
+  return compose(n.pose, inverse(n.odometry_pose));
+}
+
+NodeId GraphMapper::addNode(const Snapshot& snapshot, const Pose2& odometry_pose,
+                            const Eigen::Matrix3d& odometry_covariance) {
+  if (!snapshot.values.empty()) {
+    requireValidSnapshot(snapshot, "snapshot");
+    normalized(snapshot);  // throws for a zero-variance image, which place recognition cannot use
+  }
+  if (!graph_.nodes().empty() && !graph_.nodes().front().snapshot.values.empty() && !snapshot.values.empty() &&
+      graph_.nodes().front().snapshot.size() != snapshot.size()) {
+    throw InvalidArgument("snapshot has " + std::to_string(snapshot.size()) + " pixels, the graph's have " +
+                          std::to_string(graph_.nodes().front().snapshot.size()));
+  }
+  const Pose2 initial = compose(mapFromOdom(), odometry_pose);
+  const NodeId id = graph_.addNode(snapshot, initial, odometry_pose, odometry_covariance);
+  reference_ = id;
+  return id;
+}
+
+RelaxationReport GraphMapper::relaxFrom(const std::vector<NodeId>& nodes) {
+  RelaxationReport total;
+  std::set<NodeId> done;
+  for (NodeId v : nodes) {
+    if (!done.insert(v).second) continue;
+    const RelaxationReport r = relaxLocally(&graph_, v, options_.relaxation);
+    total.node_updates += r.node_updates;
+    total.total_move_m += r.total_move_m;
+    total.time_s += r.time_s;
+    total.capped = total.capped || r.capped;
+  }
+  return total;
+}
+
+RelaxationReport GraphMapper::addPoseRelation(const PoseRelation& relation) {
+  graph_.addPoseRelation(relation);
+  return relaxFrom({relation.to, relation.from});
+}
+
+RelaxationReport GraphMapper::addTriplet(const TripletMeasurement& triplet) {
+  graph_.addTriplet(triplet);
+  return relaxFrom({triplet.k, triplet.j, triplet.i});
+}
+
+RelaxationReport GraphMapper::addHeading(const HeadingMeasurement& heading) {
+  graph_.addHeading(heading);
+  return relaxFrom({heading.to, heading.from});
+}
+
+void GraphMapper::markEdge(NodeId a, NodeId b, EdgeKind kind) { graph_.setEdge(a, b, kind); }
+
+void GraphMapper::addDeadEnd(NodeId node, double bearing_rad) { graph_.addDeadEnd(node, bearing_rad); }
+
+std::vector<LocalizeCandidate> GraphMapper::localize(const Snapshot& snapshot, const Pose2& pose,
+                                                     const Eigen::Matrix3d& covariance, double mahalanobis2,
+                                                     double radius_m) const {
+  requireValidSnapshot(snapshot, "snapshot");
+  if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta)) {
+    throw InvalidArgument("pose has a non-finite value");
+  }
+  if (!std::isfinite(mahalanobis2) || mahalanobis2 < 0.0 || !std::isfinite(radius_m) || radius_m < 0.0) {
+    throw InvalidArgument("mahalanobis2 and radius_m must be finite and >= 0");
+  }
+  const Eigen::Matrix2d position_covariance = covariance.topLeftCorner<2, 2>();
+  const bool use_mahalanobis = mahalanobis2 > 0.0;
+  Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
+  if (use_mahalanobis) {
+    std::string why;
+    if (!isSymmetricPositiveDefinite(position_covariance, &why)) {
+      throw InvalidArgument("covariance (position part): " + why);
+    }
+    information = position_covariance.inverse();
+  }
+  std::vector<LocalizeCandidate> out;
+  for (const ViewNode& n : graph_.nodes()) {
+    if (n.snapshot.values.empty()) continue;
+    if (n.snapshot.size() != snapshot.size()) {
+      throw InvalidArgument("snapshot has " + std::to_string(snapshot.size()) + " pixels, the graph's have " +
+                            std::to_string(n.snapshot.size()));
+    }
+    const Eigen::Vector2d d = n.pose.position() - pose.position();
+    const bool inside = d.norm() <= radius_m || (use_mahalanobis && d.dot(information * d) <= mahalanobis2);
+    if (!inside) continue;
+    out.push_back({n.id, dCorr(snapshot, n.snapshot)});
+  }
+  std::stable_sort(out.begin(), out.end(),
+                   [](const LocalizeCandidate& a, const LocalizeCandidate& b) { return a.similarity > b.similarity; });
+  return out;
+}
+
+SolveReport GraphMapper::optimize(const std::string& method) {
+  if (method.empty() || method == "triplet-batch") return solveTripletBatch(&graph_, options_.batch);
+  if (method == "se2") return solveSe2Batch(&graph_, options_.batch);
+  throw InvalidArgument("unknown optimisation method '" + method + "' (expected triplet-batch or se2)");
+}
+
+void GraphMapper::save(const std::string& path) const { saveViewGraph(graph_, path); }
+
+void GraphMapper::load(const std::string& path) {
+  ViewGraph loaded = loadViewGraph(path);  // throws before anything changes
+  graph_ = std::move(loaded);
+  reference_ = graph_.nodeCount() > 0 ? graph_.nodeCount() - 1 : -1;
+}
+
+void GraphMapper::setReference(NodeId node) {
+  if (!graph_.hasNode(node)) throw InvalidArgument("unknown node id " + std::to_string(node));
+  reference_ = node;
+}
+
+int GraphMapper::measurementsOn(NodeId a, NodeId b) const {
+  const NodeId lo = std::min(a, b);
+  const NodeId hi = std::max(a, b);
+  auto on = [&](NodeId p, NodeId q) { return std::min(p, q) == lo && std::max(p, q) == hi; };
+  int count = 0;
+  for (const PoseRelation& r : graph_.poseRelations()) count += on(r.from, r.to) ? 1 : 0;
+  for (const HeadingMeasurement& h : graph_.headings()) count += on(h.from, h.to) ? 1 : 0;
+  for (const TripletMeasurement& t : graph_.triplets()) count += (on(t.i, t.j) || on(t.j, t.k)) ? 1 : 0;
+  return count;
+}
+
+}  // namespace vgn

@@ -1,0 +1,154 @@
+#include "view_graph_nav/motion/polar_move.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "view_graph_nav/core/errors.h"
+
+namespace vgn {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+void requirePositive(const char* field, double value) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw InvalidArgument(std::string("PolarMoveOptions: ") + field + ": expected a positive finite number, got " +
+                          num(value));
+  }
+}
+
+void requireNonNegative(const char* field, double value) {
+  if (!std::isfinite(value) || value < 0.0) {
+    throw InvalidArgument(std::string("PolarMoveOptions: ") + field +
+                          ": expected a non-negative finite number, got " + num(value));
+  }
+}
+
+void requireAtMost(const char* field, double value, const char* limit_field, double limit) {
+  if (value > limit) {
+    throw InvalidArgument(std::string("PolarMoveOptions: ") + field + ": expected at most " + limit_field + " (" +
+                          num(limit) + "), got " + num(value));
+  }
+}
+
+bool finitePose(const Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
+
+// sign(e) · clamp(gain · |e|, lo, hi)
+double clampedProportional(double error, double gain, double lo, double hi) {
+  const double magnitude = std::clamp(gain * std::abs(error), lo, hi);
+  return error >= 0.0 ? magnitude : -magnitude;
+}
+
+}  // namespace
+
+const char* toString(PolarMoveStatus status) {
+  switch (status) {
+    case PolarMoveStatus::kIdle: return "idle";
+    case PolarMoveStatus::kTurning: return "turning";
+    case PolarMoveStatus::kDriving: return "driving";
+    case PolarMoveStatus::kDone: return "done";
+    case PolarMoveStatus::kBlocked: return "blocked";
+    case PolarMoveStatus::kTimedOut: return "timed_out";
+  }
+  return "unknown";
+}
+
+void PolarMoveOptions::validate() const {
+  requirePositive("max_turn_speed_rad_per_s", max_turn_speed_rad_per_s);
+  requirePositive("min_turn_speed_rad_per_s", min_turn_speed_rad_per_s);
+  requireAtMost("min_turn_speed_rad_per_s", min_turn_speed_rad_per_s, "max_turn_speed_rad_per_s",
+                max_turn_speed_rad_per_s);
+  requirePositive("turn_gain_per_s", turn_gain_per_s);
+  requirePositive("heading_tolerance_rad", heading_tolerance_rad);
+  requirePositive("drive_speed_m_per_s", drive_speed_m_per_s);
+  requirePositive("min_drive_speed_m_per_s", min_drive_speed_m_per_s);
+  requireAtMost("min_drive_speed_m_per_s", min_drive_speed_m_per_s, "drive_speed_m_per_s", drive_speed_m_per_s);
+  requirePositive("drive_gain_per_s", drive_gain_per_s);
+  requireNonNegative("steer_gain_per_s", steer_gain_per_s);
+  requirePositive("lookahead_m", lookahead_m);
+  requirePositive("distance_tolerance_m", distance_tolerance_m);
+  requirePositive("obstacle_threshold", obstacle_threshold);
+  requirePositive("timeout_factor", timeout_factor);
+  requireNonNegative("timeout_margin_s", timeout_margin_s);
+}
+
+PolarMove::PolarMove(const IrSectors& sectors, const PolarMoveOptions& options)
+    : sectors_(sectors), options_((options.validate(), options)) {}
+
+void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& motion) {
+  if (!std::isfinite(t_s) || !finitePose(odom_pose)) {
+    throw InvalidArgument("PolarMove::start: expected a finite time and odometry pose");
+  }
+  if (!std::isfinite(motion.turn_rad) || !std::isfinite(motion.distance_m) || motion.distance_m < 0.0) {
+    throw InvalidArgument("PolarMove::start: expected a finite turn and a non-negative distance, got (" +
+                          num(motion.turn_rad) + ", " + num(motion.distance_m) + ")");
+  }
+  motion_ = motion;
+  origin_ = odom_pose.position();
+  // Eq. 3 (corrected): the goal is P ⊕ p.
+  target_ = applyMotion(odom_pose, motion);
+  start_s_ = t_s;
+  progress_m_ = 0.0;
+  const double nominal_s = std::abs(wrapAngle(motion.turn_rad)) / options_.max_turn_speed_rad_per_s +
+                           motion.distance_m / options_.drive_speed_m_per_s;
+  timeout_s_ = options_.timeout_factor * nominal_s + options_.timeout_margin_s;
+  status_ = PolarMoveStatus::kTurning;
+}
+
+void PolarMove::startTowards(double t_s, const Pose2& odom_pose, const Eigen::Vector2d& goal_odom) {
+  if (!goal_odom.allFinite()) throw InvalidArgument("PolarMove::startTowards: expected a finite goal");
+  const Eigen::Vector2d delta = goal_odom - odom_pose.position();
+  PolarMotion motion;
+  motion.distance_m = delta.norm();
+  motion.turn_rad = motion.distance_m > 0.0 ? wrapAngle(std::atan2(delta.y(), delta.x()) - odom_pose.theta) : 0.0;
+  start(t_s, odom_pose, motion);
+}
+
+VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrReadings& ir) {
+  if (!std::isfinite(t_s) || !finitePose(odom_pose)) {
+    throw InvalidArgument("PolarMove::update: expected a finite time and odometry pose");
+  }
+  sectors_.checkSize(ir);
+  if (!running()) return {};
+  if (t_s - start_s_ > timeout_s_) {
+    status_ = PolarMoveStatus::kTimedOut;
+    return {};
+  }
+  if (status_ == PolarMoveStatus::kTurning) {
+    const double error = wrapAngle(target_.theta - odom_pose.theta);
+    if (std::abs(error) > options_.heading_tolerance_rad) {
+      return {0.0, clampedProportional(error, options_.turn_gain_per_s, options_.min_turn_speed_rad_per_s,
+                                       options_.max_turn_speed_rad_per_s)};
+    }
+    status_ = PolarMoveStatus::kDriving;
+  }
+  // Driving along the line origin + s·u, u the unit vector of the target heading.
+  const Eigen::Vector2d u(std::cos(target_.theta), std::sin(target_.theta));
+  progress_m_ = (odom_pose.position() - origin_).dot(u);
+  const double remaining = motion_.distance_m - progress_m_;
+  if (remaining <= options_.distance_tolerance_m) {
+    status_ = PolarMoveStatus::kDone;
+    return {};
+  }
+  if (sectors_.obstacleAhead(ir, options_.obstacle_threshold)) {
+    status_ = PolarMoveStatus::kBlocked;
+    return {};
+  }
+  const Eigen::Vector2d carrot = origin_ + (progress_m_ + options_.lookahead_m) * u;
+  const Eigen::Vector2d to_carrot = carrot - odom_pose.position();
+  const double steer_error = wrapAngle(std::atan2(to_carrot.y(), to_carrot.x()) - odom_pose.theta);
+  const double v = std::clamp(options_.drive_gain_per_s * remaining, options_.min_drive_speed_m_per_s,
+                              options_.drive_speed_m_per_s);
+  const double omega = std::clamp(options_.steer_gain_per_s * steer_error, -options_.max_turn_speed_rad_per_s,
+                                  options_.max_turn_speed_rad_per_s);
+  return {v, omega};
+}
+
+}  // namespace vgn

@@ -1,0 +1,133 @@
+#include "view_graph_nav/graph/graph_mapper.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/graph/synthetic_graph.h"
+#include "view_graph_nav/graph/view_graph_io.h"
+
+namespace vgn {
+namespace {
+
+Snapshot stripes(int phase) {
+  Snapshot s;
+  for (int i = 0; i < 72; ++i) s.values.push_back(128.0 + 100.0 * std::sin(0.35 * (i + phase)) + 20.0 * (i % 7));
+  return s;
+}
+
+TEST(GraphMapper, NewNodesArePlacedThroughMapFromOdomAndBecomeTheReference) {
+  GraphMapper mapper;
+  EXPECT_EQ(mapper.reference(), -1);
+  const Pose2 identity = mapper.mapFromOdom();
+  EXPECT_EQ(identity.x, 0.0);
+  const NodeId a = mapper.addNode(stripes(0), {0.0, 0.0, 0.0}, Eigen::Matrix3d::Zero());
+  const NodeId b = mapper.addNode(stripes(5), {0.3, 0.1, 0.5}, 1e-4 * Eigen::Matrix3d::Identity());
+  EXPECT_EQ(a, 0);
+  EXPECT_EQ(b, 1);
+  EXPECT_EQ(mapper.reference(), 1);
+  EXPECT_NEAR(mapper.graph().node(1).pose.x, 0.3, 1e-12);
+  // Move node 1 in the map (as relaxation would): map → odom becomes P_1 ⊕ O_1⁻¹, and the next node is
+  // placed through it.
+  ViewGraph moved = mapper.graph();
+  const Pose2 p1{0.35, 0.05, 0.45};
+  moved.setPose(1, p1);
+  GraphMapper corrected;
+  corrected.addNode(stripes(0), {0, 0, 0}, Eigen::Matrix3d::Zero());
+  corrected.addNode(stripes(5), {0.3, 0.1, 0.5}, Eigen::Matrix3d::Zero());
+  const std::string path = (std::filesystem::temp_directory_path() / "vgn_mapper_moved.yaml").string();
+  saveViewGraph(moved, path);
+  corrected.load(path);
+  std::filesystem::remove(path);
+  const Pose2 mfo = corrected.mapFromOdom();
+  const Pose2 expected = compose(p1, inverse(Pose2{0.3, 0.1, 0.5}));
+  EXPECT_NEAR(mfo.x, expected.x, 1e-12);
+  EXPECT_NEAR(mfo.y, expected.y, 1e-12);
+  EXPECT_NEAR(mfo.theta, expected.theta, 1e-12);
+  const NodeId c = corrected.addNode(stripes(9), {0.6, 0.2, 0.5}, Eigen::Matrix3d::Zero());
+  const Pose2 placed = corrected.graph().node(c).pose;
+  const Pose2 want = compose(mfo, {0.6, 0.2, 0.5});
+  EXPECT_NEAR(placed.x, want.x, 1e-12);
+  EXPECT_NEAR(placed.y, want.y, 1e-12);
+}
+
+TEST(GraphMapper, RefusedInputsLeaveTheGraphExactlyAsItWas) {
+  GraphMapper mapper;
+  mapper.addNode(stripes(0), {0, 0, 0}, Eigen::Matrix3d::Zero());
+  mapper.addNode(stripes(3), {0.3, 0, 0}, Eigen::Matrix3d::Zero());
+  const ViewGraph before = mapper.graph();
+  TripletMeasurement bad;
+  bad.i = 0;
+  bad.j = 1;
+  bad.k = 7;  // unknown node
+  EXPECT_THROW(mapper.addTriplet(bad), InvalidArgument);
+  bad.k = 0;
+  bad.x_j = {std::nan(""), 0.0};
+  EXPECT_THROW(mapper.addTriplet(bad), InvalidArgument);
+  bad.x_j = {0.3, 0.0};
+  bad.covariance(0, 1) = 0.5;  // not symmetric
+  EXPECT_THROW(mapper.addTriplet(bad), InvalidArgument);
+  PoseRelation self;
+  self.from = self.to = 1;
+  EXPECT_THROW(mapper.addPoseRelation(self), InvalidArgument);
+  HeadingMeasurement h;
+  h.from = 0;
+  h.to = 1;
+  h.variance_rad2 = -1.0;
+  EXPECT_THROW(mapper.addHeading(h), InvalidArgument);
+  EXPECT_THROW(mapper.markEdge(0, 0, EdgeKind::kNonTraversable), InvalidArgument);
+  EXPECT_THROW(mapper.optimize("simulated-annealing"), InvalidArgument);
+  EXPECT_THROW(mapper.addNode(Snapshot{std::vector<double>(36, 1.0)}, {0, 0, 0}, Eigen::Matrix3d::Zero()),
+               InvalidArgument);  // wrong pixel count (and zero variance)
+  EXPECT_THROW(mapper.load("/nonexistent/graph.yaml"), IoError);
+  EXPECT_TRUE(mapper.graph() == before);
+}
+
+TEST(GraphMapper, MeasurementsRelaxTowardsTheTruth) {
+  GridGraphOptions options;
+  options.rows = 3;
+  options.cols = 3;
+  options.noise = false;
+  const SyntheticViewGraph synthetic = makeGridViewGraph(options);
+  GraphMapper mapper;
+  // Nodes at perturbed positions (odometry), then every measurement through the mapper.
+  for (std::size_t n = 0; n < synthetic.truth.size(); ++n) {
+    Pose2 odom = synthetic.truth[n];
+    if (n >= 2) {
+      odom.x += 0.05 * std::cos(1.0 + n);
+      odom.y += 0.05 * std::sin(2.0 + n);
+    }
+    mapper.addNode(stripes(static_cast<int>(n)), odom, Eigen::Matrix3d::Zero());
+  }
+  int updates = 0;
+  for (const auto& t : synthetic.triplets) updates += mapper.addTriplet(t).node_updates;
+  for (const auto& h : synthetic.headings) mapper.addHeading(h);
+  EXPECT_GT(updates, 0);
+  mapper.optimize("triplet-batch");
+  for (std::size_t n = 0; n < synthetic.truth.size(); ++n) {
+    EXPECT_NEAR(mapper.graph().node(static_cast<NodeId>(n)).pose.x, synthetic.truth[n].x, 1e-5) << n;
+    EXPECT_NEAR(mapper.graph().node(static_cast<NodeId>(n)).pose.y, synthetic.truth[n].y, 1e-5) << n;
+  }
+  EXPECT_GT(mapper.measurementsOn(0, 1), 0);
+}
+
+TEST(GraphMapper, LocalizeRanksNodesInTheRegionBySimilarity) {
+  GraphMapper mapper;
+  mapper.addNode(stripes(0), {0.0, 0.0, 0.0}, Eigen::Matrix3d::Zero());
+  mapper.addNode(stripes(20), {0.2, 0.0, 0.0}, Eigen::Matrix3d::Zero());
+  mapper.addNode(stripes(0), {3.0, 0.0, 0.0}, Eigen::Matrix3d::Zero());  // same view, far away
+  const Eigen::Matrix3d cov = Eigen::Vector3d(0.01, 0.01, 0.1).asDiagonal();  // σ = 10 cm
+  const auto ranked = mapper.localize(stripes(1), {0.1, 0.0, 0.0}, cov, 5.99, 0.0);
+  ASSERT_EQ(ranked.size(), 2u);  // node 2 is outside the region
+  EXPECT_EQ(ranked[0].node, 0);
+  EXPECT_GT(ranked[0].similarity, ranked[1].similarity);
+  // A radius alone also works; a zero region finds nothing.
+  EXPECT_EQ(mapper.localize(stripes(1), {3.0, 0.0, 0.0}, cov, 0.0, 0.05).size(), 1u);
+  EXPECT_TRUE(mapper.localize(stripes(1), {9.0, 9.0, 0.0}, cov, 0.0, 0.0).empty());
+  EXPECT_THROW(mapper.localize(stripes(1), {0, 0, 0}, Eigen::Matrix3d::Zero(), 5.99, 0.0), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace vgn

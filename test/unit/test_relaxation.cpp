@@ -1,0 +1,297 @@
+// Local relaxation (eq. 19, notes §4): single-node position and heading updates, the gauge, the
+// queue and its caps, and its accuracy against the batch solution.
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/random.h"
+#include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/synthetic_graph.h"
+
+namespace vgn {
+namespace {
+
+double maxPositionError(const ViewGraph& g, const std::vector<Pose2>& truth) {
+  double e = 0.0;
+  for (int v = 0; v < g.nodeCount(); ++v) {
+    e = std::max(e, (g.node(v).pose.position() - truth[static_cast<std::size_t>(v)].position()).norm());
+  }
+  return e;
+}
+
+double maxHeadingError(const ViewGraph& g, const std::vector<Pose2>& truth) {
+  double e = 0.0;
+  for (int v = 0; v < g.nodeCount(); ++v) {
+    e = std::max(e, std::abs(wrapAngle(g.node(v).pose.theta - truth[static_cast<std::size_t>(v)].theta)));
+  }
+  return e;
+}
+
+// RMS position error after the best rigid alignment to the truth (the embedding's gauge is arbitrary).
+double alignedRmsError(const ViewGraph& g, const std::vector<Pose2>& truth) {
+  const int n = g.nodeCount();
+  Eigen::Vector2d ce = Eigen::Vector2d::Zero(), ct = Eigen::Vector2d::Zero();
+  for (int v = 0; v < n; ++v) {
+    ce += g.node(v).pose.position();
+    ct += truth[static_cast<std::size_t>(v)].position();
+  }
+  ce /= n;
+  ct /= n;
+  double c = 0.0, s = 0.0;
+  for (int v = 0; v < n; ++v) {
+    const Eigen::Vector2d a = g.node(v).pose.position() - ce, b = truth[static_cast<std::size_t>(v)].position() - ct;
+    c += a.dot(b);
+    s += a.x() * b.y() - a.y() * b.x();
+  }
+  const Eigen::Matrix2d r = rotation(std::atan2(s, c));
+  double sum = 0.0;
+  for (int v = 0; v < n; ++v) {
+    sum += (r * (g.node(v).pose.position() - ce) + ct - truth[static_cast<std::size_t>(v)].position()).squaredNorm();
+  }
+  return std::sqrt(sum / n);
+}
+
+std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta, std::uint64_t seed) {
+  Random rng(seed);
+  std::vector<Pose2> out = truth;
+  for (std::size_t v = 1; v < out.size(); ++v) {
+    out[v].x += rng.gaussian(sigma_p);
+    if (v > 1) out[v].y += rng.gaussian(sigma_p);
+    out[v].theta = wrapAngle(out[v].theta + rng.gaussian(sigma_theta));
+  }
+  return out;
+}
+
+int lastNode(const TripletMeasurement& m) { return std::max(m.i, std::max(m.j, m.k)); }
+
+TEST(RelaxLocally, ClosedFormHeadingIsTheNumericalMinimum) {
+  // Node 3 with heading measurements in both directions whose predictions straddle ±π (a plain mean
+  // of the angles would be wrong), different variances; no triplets, so only φ_3 changes.
+  ViewGraph g;
+  g.addNode(Snapshot{}, {0.0, 0.0, 0.0});
+  g.addNode(Snapshot{}, {1.0, 0.0, 1.0});
+  g.addNode(Snapshot{}, {0.0, 1.0, -2.0});
+  g.addNode(Snapshot{}, {1.0, 1.0, 0.0});
+  g.addHeading({0, 3, 3.05, 0.01});    // predicts φ_3 = 3.05
+  g.addHeading({3, 1, 1.0 + 3.0, 0.02});  // predicts φ_1 − Δω = −3.0
+  g.addHeading({2, 3, -1.05, 0.04});   // predicts −3.05
+  RelaxationOptions options;
+  options.max_node_updates = 1;
+  const RelaxationReport r = relaxLocally(&g, 3, options);
+  EXPECT_EQ(r.node_updates, 1);
+  const double phi = g.node(3).pose.theta;
+  // Numerical minimum of Q_r over φ_3: a scan, then golden-section refinement around the best sample.
+  const auto q = [&](double p) {
+    ViewGraph h = g;
+    h.setPose(3, {1.0, 1.0, p});
+    return headingObjective(h);
+  };
+  double best = -kPi, best_q = q(best);
+  for (int n = 1; n < 3600; ++n) {
+    const double p = -kPi + n * kTwoPi / 3600;
+    if (q(p) < best_q) {
+      best_q = q(p);
+      best = p;
+    }
+  }
+  double lo = best - kTwoPi / 3600, hi = best + kTwoPi / 3600;
+  const double golden = 0.5 * (std::sqrt(5.0) - 1.0);
+  for (int it = 0; it < 80; ++it) {
+    const double a = hi - golden * (hi - lo), b = lo + golden * (hi - lo);
+    if (q(a) < q(b)) {
+      hi = b;
+    } else {
+      lo = a;
+    }
+  }
+  EXPECT_NEAR(wrapAngle(phi - 0.5 * (lo + hi)), 0.0, 1e-7);
+  EXPECT_GT(std::abs(phi), 3.0);  // near ±π, not near the naive mean ≈ 1
+  EXPECT_LE(headingObjective(g), best_q + 1e-12);
+  EXPECT_EQ(g.node(3).pose.x, 1.0);
+}
+
+TEST(RelaxLocally, GaugeNodeZeroNeverMovesAndNodeOneOnlyAlongX) {
+  GridGraphOptions o;
+  o.rows = 3;
+  o.cols = 3;
+  o.noise = false;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.1, 0.2, 1));
+  g.setPose(0, {0.3, 0.2, 0.1});
+  g.setPose(1, {1.2, 0.4, 0.0});
+  RelaxationOptions options;
+  options.max_node_updates = 1;
+  relaxLocally(&g, 0, options);
+  EXPECT_EQ(g.node(0).pose.x, 0.3);
+  EXPECT_EQ(g.node(0).pose.y, 0.2);
+  EXPECT_EQ(g.node(0).pose.theta, 0.1);
+  relaxLocally(&g, 1, options);
+  EXPECT_EQ(g.node(1).pose.y, 0.4);
+  EXPECT_NE(g.node(1).pose.x, 1.2);
+  EXPECT_NE(g.node(1).pose.theta, 0.0);
+  // Many more updates everywhere: still fixed.
+  options.max_node_updates = 500;
+  for (int v = 0; v < g.nodeCount(); ++v) relaxLocally(&g, v, options);
+  EXPECT_EQ(g.node(0).pose.x, 0.3);
+  EXPECT_EQ(g.node(0).pose.theta, 0.1);
+  EXPECT_EQ(g.node(1).pose.y, 0.4);
+}
+
+TEST(RelaxLocally, NeverIncreasesTheObjectives) {
+  GridGraphOptions o;
+  o.rows = 4;
+  o.cols = 5;
+  o.seed = 3;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.2, 0.5, 2));
+  for (int round = 0; round < 3; ++round) {
+    for (int v = 0; v < g.nodeCount(); ++v) {
+      const double qp = positionObjective(g), qr = headingObjective(g);
+      RelaxationOptions options;
+      options.max_node_updates = 1;  // one single-node minimisation: Q_p and Q_r cannot go up
+      relaxLocally(&g, v, options);
+      EXPECT_LE(positionObjective(g), qp * (1.0 + 1e-12));
+      EXPECT_LE(headingObjective(g), qr * (1.0 + 1e-12) + 1e-12);
+    }
+  }
+}
+
+TEST(RelaxLocally, RecoversNoiseFreeGridFromPerturbedStart) {
+  GridGraphOptions o;
+  o.rows = 4;
+  o.cols = 4;
+  o.noise = false;
+  o.seed = 5;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.15, 0.3, 21));
+  RelaxationOptions options;
+  options.move_threshold_m = 1e-10;
+  options.heading_threshold_rad = 1e-10;
+  options.total_move_threshold_m = 1e-11;
+  options.max_node_updates = 20000;
+  // Relaxation is Gauss–Seidel on a nonlinear problem: linear convergence, slowest for the near-rigid
+  // rotation held only by y_1 (Frese et al. 2005). Rounds from every node until converged.
+  int rounds = 0;
+  while (rounds < 30 && (maxPositionError(g, s.truth) > 1e-7 || maxHeadingError(g, s.truth) > 1e-7)) {
+    for (int v = 0; v < g.nodeCount(); ++v) relaxLocally(&g, v, options);
+    ++rounds;
+  }
+  EXPECT_LT(maxPositionError(g, s.truth), 1e-6) << rounds << " rounds";
+  EXPECT_LT(maxHeadingError(g, s.truth), 1e-6);
+}
+
+// Nodes arrive in id order with their measurements; each new node starts from dead reckoning along
+// the relation from an older neighbour and is relaxed as it is added (eq. 19 as the paper applies it).
+ViewGraph buildIncrementally(const SyntheticViewGraph& s, int cols, const RelaxationOptions& options,
+                             RelaxationReport* total) {
+  ViewGraph g;
+  for (int v = 0; v < static_cast<int>(s.truth.size()); ++v) {
+    Pose2 start = s.truth[0];
+    if (v > 0) {
+      const int u = v % cols != 0 ? v - 1 : v - cols;
+      for (const PoseRelation& r : s.relations) {
+        if (r.from == u && r.to == v) start = compose(g.node(u).pose, r.delta);
+      }
+    }
+    g.addNode(Snapshot{}, start);
+    for (const PoseRelation& r : s.relations) {
+      if (r.to == v) g.addPoseRelation(r);
+    }
+    for (const HeadingMeasurement& h : s.headings) {
+      if (h.to == v) g.addHeading(h);
+    }
+    for (const TripletMeasurement& m : s.triplets) {
+      if (lastNode(m) == v) g.addTriplet(m);
+    }
+    const RelaxationReport r = relaxLocally(&g, v, options);
+    total->node_updates += r.node_updates;
+    total->capped = total->capped || r.capped;
+  }
+  return g;
+}
+
+class IncrementalRelaxation : public ::testing::TestWithParam<int> {};
+
+TEST_P(IncrementalRelaxation, ReachesWithinTenPercentOfTheBatchPositionError) {
+  GridGraphOptions o;
+  o.rows = 6;
+  o.cols = 6;
+  o.seed = static_cast<std::uint64_t>(GetParam());
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  RelaxationReport total;
+  ViewGraph relaxed = buildIncrementally(s, o.cols, RelaxationOptions{}, &total);
+  ViewGraph batch = relaxed;
+  ASSERT_TRUE(solveTripletBatch(&batch).converged);
+  const double e_relax = alignedRmsError(relaxed, s.truth), e_batch = alignedRmsError(batch, s.truth);
+  EXPECT_LE(e_relax, 1.1 * e_batch) << "relaxation " << e_relax << " batch " << e_batch;
+  EXPECT_LE(positionObjective(relaxed), 1.1 * positionObjective(batch));
+  EXPECT_LT(maxHeadingError(relaxed, s.truth), 0.1);
+  EXPECT_FALSE(total.capped);
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, IncrementalRelaxation, ::testing::Values(1, 2, 3));
+
+TEST(RelaxLocally, StaysLocalAfterANewMeasurement) {
+  // A converged 12×12 graph; one new measurement in a corner moves only nodes near it.
+  GridGraphOptions o;
+  o.rows = 12;
+  o.cols = 12;
+  o.seed = 4;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(s.truth);
+  ASSERT_TRUE(solveTripletBatch(&g).converged);
+  const ViewGraph before = g;
+  TripletMeasurement m = modelTriplet(s.truth[143], s.truth[142], s.truth[130], 143, 142, 130, o);
+  m.x_j += Eigen::Vector2d(0.03, -0.02);  // a 3-sigma-ish outlier in a corner
+  g.addTriplet(m);
+  const RelaxationReport r = relaxLocally(&g, 143, RelaxationOptions{});
+  EXPECT_GT(r.node_updates, 1);
+  EXPECT_FALSE(r.capped);
+  EXPECT_GT(r.total_move_m, 1e-4);
+  EXPECT_NE(g.node(143).pose.x, before.node(143).pose.x);
+  int unchanged = 0;
+  for (int v = 0; v < 72; ++v) {  // the lower half of the grid
+    if (g.node(v).pose.x == before.node(v).pose.x && g.node(v).pose.y == before.node(v).pose.y) ++unchanged;
+  }
+  EXPECT_EQ(unchanged, 72);
+}
+
+TEST(RelaxLocally, CapAndValidation) {
+  GridGraphOptions o;
+  o.rows = 4;
+  o.cols = 4;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.2, 0.3, 7));
+  RelaxationOptions options;
+  options.max_node_updates = 3;
+  const RelaxationReport r = relaxLocally(&g, 5, options);
+  EXPECT_EQ(r.node_updates, 3);
+  EXPECT_TRUE(r.capped);
+  EXPECT_GT(r.total_move_m, 0.0);
+  EXPECT_THROW(relaxLocally(&g, 16, options), InvalidArgument);
+  EXPECT_THROW(relaxLocally(&g, -1, options), InvalidArgument);
+  EXPECT_THROW(relaxLocally(nullptr, 0, options), InvalidArgument);
+  options.max_node_updates = 0;
+  EXPECT_THROW(relaxLocally(&g, 5, options), InvalidArgument);
+  options.max_node_updates = 10;
+  options.move_threshold_m = -1.0;
+  EXPECT_THROW(relaxLocally(&g, 5, options), InvalidArgument);
+}
+
+TEST(RelaxLocally, NodeWithoutMeasurementsStaysPut) {
+  ViewGraph g;
+  g.addNode(Snapshot{}, {0.0, 0.0, 0.0});
+  g.addNode(Snapshot{}, {1.0, 2.0, 0.5});
+  g.addNode(Snapshot{}, {3.0, -1.0, -0.5});
+  const RelaxationReport r = relaxLocally(&g, 2);
+  EXPECT_EQ(r.node_updates, 1);
+  EXPECT_EQ(r.total_move_m, 0.0);
+  EXPECT_EQ(g.node(2).pose.x, 3.0);
+  EXPECT_EQ(g.node(2).pose.theta, -0.5);
+}
+
+}  // namespace
+}  // namespace vgn
