@@ -50,6 +50,7 @@ add_library(view_graph_nav_core
   src/vision/panorama_renderer.cpp
   src/vision/snapshot_ops.cpp
   src/vision/warping.cpp
+  src/motion/combined_homing.cpp
   src/motion/diff_drive.cpp
   src/motion/motion_model.cpp
   src/motion/obstacle_avoidance.cpp
@@ -64,7 +65,9 @@ add_library(view_graph_nav_core
   src/graph/synthetic_graph.cpp
   src/graph/view_graph.cpp
   src/graph/view_graph_io.cpp
+  src/experiments/catchment.cpp
   src/experiments/figures.cpp
+  src/experiments/homing_trial.cpp
   src/experiments/metrics.cpp
   src/experiments/spiral.cpp
   src/experiments/spiral_run.cpp
@@ -80,6 +83,7 @@ add_library(view_graph_nav_ros
   src/ros/arena_sim_node.cpp
   src/ros/conversions.cpp
   src/ros/graph_mapper_node.cpp
+  src/ros/homing_node.cpp
   src/ros/node_options.cpp
   src/ros/odometry_node.cpp
   src/ros/panorama_renderer_node.cpp
@@ -90,7 +94,7 @@ target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_core ${catkin_LIB
 target_compile_options(view_graph_nav_ros PRIVATE ${VGN_WARNINGS})
 add_dependencies(view_graph_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
-set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper)
+set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper homing)
 foreach(node ${VGN_NODES})
   add_executable(${node} src/nodes/${node}_node.cpp)
   target_link_libraries(${node} view_graph_nav_ros)
@@ -124,12 +128,15 @@ if(CATKIN_ENABLE_TESTING)
     motion_model
     panorama_renderer
     path_integrator
+    pose_graph
     ray_caster
     robot_sensors
     simulation
     spiral
     arena
     trajectory_io
+    view_graph
+    view_graph_io
     wheel_odometry
     world)
   foreach(name ${VGN_UNIT_TESTS})
@@ -146,6 +153,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_sim_integration ${VGN_NODES})
   add_rostest(test/integration/malformed_arena.test DEPENDENCIES arena_sim)
   add_rostest(test/integration/mapper.test DEPENDENCIES graph_mapper)
+  add_rostest(test/integration/homing.test DEPENDENCIES arena_sim panorama_renderer odometry homing)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

@@ -13,6 +13,7 @@ PACKAGES=(
   libstd-msgs-dev libstd-srvs-dev libgeometry-msgs-dev libnav-msgs-dev libsensor-msgs-dev
   libvisualization-msgs-dev libros-rosgraph-msgs-dev libactionlib-dev libactionlib-msgs-dev python3-actionlib
   libtf2-dev libtf2-ros-dev libtf2-geometry-msgs-dev python3-tf2-ros
+  python3-nav-msgs python3-std-srvs python3-sensor-msgs python3-visualization-msgs python3-geometry-msgs
   rviz
   # the core's libraries
   libeigen3-dev libbox2d-dev libopencv-dev libyaml-cpp-dev libcli11-dev libceres-dev libsuitesparse-dev

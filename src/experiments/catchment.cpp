@@ -95,9 +95,9 @@ void CatchmentOptions::validate() const {
   requirePositive("uncertainty_spacing_m", uncertainty_spacing_m);
   requireNonNegative("uncertainty_radius_m", uncertainty_radius_m);
   requirePositive("liv_step_m", liv_step_m);
-  if (distance_bin_edges_m.size() < 2) {
-    throw InvalidArgument("CatchmentOptions: distance_bin_edges_m: expected at least two edges, got " +
-                          std::to_string(distance_bin_edges_m.size()));
+  if (distance_bin_edges_m.size() == 1) {
+    throw InvalidArgument("CatchmentOptions: distance_bin_edges_m: expected none (the default) or at least two "
+                          "edges, got one");
   }
   for (std::size_t i = 0; i < distance_bin_edges_m.size(); ++i) {
     const double e = distance_bin_edges_m[i];
@@ -185,7 +185,11 @@ CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& rob
                               runner.renderClean({q.x, q.y + h, q.theta}), runner.renderClean({q.x, q.y - h, q.theta}), h);
 
   // Statistics.
-  const std::vector<double>& edges = options.distance_bin_edges_m;
+  std::vector<double> edges = options.distance_bin_edges_m;
+  if (edges.empty()) {
+    const int count = std::max(1, static_cast<int>(std::ceil(options.grid_radius_m / 0.1 - 1e-9)));
+    for (int i = 0; i <= count; ++i) edges.push_back(0.1 * i);
+  }
   for (std::size_t i = 0; i + 1 < edges.size(); ++i) r.bins.push_back({edges[i], edges[i + 1], 0, 0});
   std::vector<double> errors;
   for (const CatchmentStart& s : r.starts) {
@@ -267,12 +271,12 @@ cv::Mat drawCatchmentMap(const CatchmentResult& r) {
         const Eigen::Vector2d c = place + g * Eigen::Vector2d(cell.first + 0.5 * di[k], cell.second + 0.5 * dj[k]);
         const Eigen::Vector2d along = 0.5 * g * Eigen::Vector2d(dj[k], di[k]);
         lines.push_back({{c - along, c + along}, cv::Scalar(200, 0, 200),
-                         labelled ? "" : "boundary of H (d_corr > " + fixed(o.homing_range_threshold, 2) + ")", 2});
+                         labelled ? "" : "H: d_corr > " + fixed(o.homing_range_threshold, 2), 2});
         labelled = true;
       }
     }
   }
-  circle(o.success_radius_m, cv::Scalar(0, 140, 0), "eps of eq. 2 (" + fixed(100 * o.success_radius_m, 0) + " cm)", 1);
+  circle(o.success_radius_m, cv::Scalar(0, 140, 0), "eps of eq. 2, " + fixed(100 * o.success_radius_m, 0) + " cm", 1);
   if (r.uncertainty_radius_m > 0.0) {
     circle(r.uncertainty_radius_m, cv::Scalar(200, 160, 0), "U, disc of equal area", 2);
   }

@@ -107,6 +107,7 @@ HomingTrialResult HomingTrialRunner::run(const HomingTarget& target, const Pose2
     sim.step(&out);
     if (out.encoders_due) odometry.addTicks(out.ticks.left, out.ticks.right, encoder_dt_s, &why);
     if (out.ir_due) ir = out.ir;
+    if (sim.world().inContact()) ++result.contact_steps;
     const long n = sim.steps();
     const double t = sim.time_s();
     if (n % snapshot_every == 0 && (!options_.render_on_demand || controller.wantsSnapshot())) {

@@ -27,8 +27,22 @@ TripletObservables tripletObservables(const TripletMeasurement& m, const Embeddi
   const double xj = m.x_j.x(), yj = m.x_j.y(), xk = m.x_k.x(), yk = m.x_k.y();
   const Eigen::Vector4d grad_s(2.0 * xj - xk, 2.0 * yj - yk, -xj, -yj);
   const Eigen::Vector4d grad_d(-yk, xk, yj, -xj);
-  o.dot_variance = std::max(grad_s.dot(m.covariance * grad_s), options.dot_variance_floor);
-  o.cross_variance = std::max(grad_d.dot(m.covariance * grad_d), options.cross_variance_floor);
+  double var_s = grad_s.dot(m.covariance * grad_s);
+  double var_d = grad_d.dot(m.covariance * grad_d);
+  if (options.second_order_variance) {
+    // s = zᵀA_s z, d = zᵀA_d z with z = (x_j, y_j, x_k, y_k); for z ~ N(μ, C) the exact variance is
+    // 4μᵀACAμ (= the first-order term above) + 2 tr(ACAC).
+    Eigen::Matrix4d a_s = Eigen::Matrix4d::Zero(), a_d = Eigen::Matrix4d::Zero();
+    a_s(0, 0) = a_s(1, 1) = 1.0;
+    a_s(0, 2) = a_s(2, 0) = a_s(1, 3) = a_s(3, 1) = -0.5;
+    a_d(1, 2) = a_d(2, 1) = 0.5;
+    a_d(0, 3) = a_d(3, 0) = -0.5;
+    const Eigen::Matrix4d asc = a_s * m.covariance, adc = a_d * m.covariance;
+    var_s += 2.0 * (asc * asc).trace();
+    var_d += 2.0 * (adc * adc).trace();
+  }
+  o.dot_variance = std::max(var_s, options.dot_variance_floor);
+  o.cross_variance = std::max(var_d, options.cross_variance_floor);
   return o;
 }
 

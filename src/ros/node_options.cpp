@@ -131,3 +131,76 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
 }
 
 }  // namespace vgn
+
+namespace vgn {
+
+HomingNodeOptions parseHomingNodeOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"robot_file", "method", "seed", "control_rate_hz", "get_graph_service", "warping",
+                                   "homing", "move", "avoidance", "motion_model"}));
+  HomingNodeOptions o;
+  o.robot_file = r.requiredString("robot_file");
+  o.method = r.optionalString("method", o.method);
+  if (o.method != "warping" && o.method != "min-warping") r.fail("method", "warping or min-warping", "'" + o.method + "'");
+  o.seed = parseSeed(r, o.seed);
+  o.control_rate_hz = r.positiveDouble("control_rate_hz", o.control_rate_hz);
+  o.get_graph_service = r.optionalString("get_graph_service", o.get_graph_service);
+  if (r.has("warping")) {
+    const YamlReader w = r.child("warping");
+    w.rejectUnknownKeys({"alpha_steps", "psi_steps", "rho_steps", "rho_max", "blur_sigma_px"});
+    o.warping.alpha_steps = w.positiveInt("alpha_steps", o.warping.alpha_steps);
+    o.warping.psi_steps = w.positiveInt("psi_steps", o.warping.psi_steps);
+    o.warping.rho_steps = w.positiveInt("rho_steps", o.warping.rho_steps);
+    o.warping.rho_max = w.unitDouble("rho_max", o.warping.rho_max);
+    o.warping.blur_sigma_px = w.nonNegativeDouble("blur_sigma_px", o.warping.blur_sigma_px);
+  }
+  CombinedHomingOptions& h = o.homing;
+  if (r.has("homing")) {
+    const YamlReader c = r.child("homing");
+    c.rejectUnknownKeys({"landmark_distance_m", "step_gain", "max_step_m", "success_distance_ratio",
+                         "success_iterations", "max_iterations", "max_avoidance_episodes", "settle_s",
+                         "snapshot_timeout_s"});
+    h.landmark_distance_m = c.positiveDouble("landmark_distance_m", h.landmark_distance_m);
+    h.step_gain = c.positiveDouble("step_gain", h.step_gain);
+    h.max_step_m = c.positiveDouble("max_step_m", h.max_step_m);
+    h.success_distance_ratio = c.unitDouble("success_distance_ratio", h.success_distance_ratio);
+    h.success_iterations = c.positiveInt("success_iterations", h.success_iterations);
+    h.max_iterations = c.positiveInt("max_iterations", h.max_iterations);
+    h.max_avoidance_episodes = c.positiveInt("max_avoidance_episodes", h.max_avoidance_episodes);
+    h.settle_s = c.nonNegativeDouble("settle_s", h.settle_s);
+    h.snapshot_timeout_s = c.positiveDouble("snapshot_timeout_s", h.snapshot_timeout_s);
+  }
+  if (r.has("move")) {
+    const YamlReader m = r.child("move");
+    m.rejectUnknownKeys({"drive_speed_m_per_s", "max_turn_speed_rad_per_s", "obstacle_threshold"});
+    h.move.drive_speed_m_per_s = m.positiveDouble("drive_speed_m_per_s", h.move.drive_speed_m_per_s);
+    h.move.max_turn_speed_rad_per_s = m.positiveDouble("max_turn_speed_rad_per_s", h.move.max_turn_speed_rad_per_s);
+    h.move.obstacle_threshold = m.positiveDouble("obstacle_threshold", h.move.obstacle_threshold);
+  }
+  if (r.has("avoidance")) {
+    const YamlReader a = r.child("avoidance");
+    a.rejectUnknownKeys({"trigger_threshold", "clear_threshold"});
+    h.avoidance.trigger_threshold = a.positiveDouble("trigger_threshold", h.avoidance.trigger_threshold);
+    h.avoidance.clear_threshold = a.positiveDouble("clear_threshold", h.avoidance.clear_threshold);
+  }
+  if (r.has("motion_model")) {
+    const YamlReader m = r.child("motion_model");
+    OdometryMotionModel& model = h.relative_integrator.model;
+    model.alpha1 = m.nonNegativeDouble("alpha1", model.alpha1);
+    model.alpha2 = m.nonNegativeDouble("alpha2", model.alpha2);
+    model.alpha3 = m.nonNegativeDouble("alpha3", model.alpha3);
+    model.alpha4 = m.nonNegativeDouble("alpha4", model.alpha4);
+    h.relative_integrator.segment_length_m = m.positiveDouble("segment_length_m", h.relative_integrator.segment_length_m);
+    h.relative_integrator.segment_angle_rad =
+        degToRad(m.positiveDouble("segment_angle_deg", radToDeg(h.relative_integrator.segment_angle_rad)));
+  }
+  try {
+    o.warping.validate();
+    h.validate();
+  } catch (const InvalidArgument& e) {
+    throw ConfigError(source + ": " + e.what());
+  }
+  return o;
+}
+
+}  // namespace vgn

@@ -63,6 +63,11 @@ TEST(ConfigurationFiles, EveryShippedYamlLoads) {
       YAML::Node n = withLaunchKeys(path);
       n.remove("robot_file");
       EXPECT_NO_THROW(parseSpiralDemoOptions(n, path));
+    } else if (name == "homing.yaml") {
+      YAML::Node n = loadYamlFile(path);
+      n["robot_file"] = kConfig + "/robot.yaml";
+      n["motion_model"] = loadYamlFile(kConfig + "/odometry.yaml");  // as the launch file loads it
+      EXPECT_NO_THROW(parseHomingNodeOptions(n, path));
     } else if (name == "graph_mapper.yaml") {
       EXPECT_NO_THROW(parseGraphMapperNodeOptions(loadYamlFile(path), path));
     } else {

@@ -117,6 +117,7 @@ TEST(SolveSe2Batch, Chi2IsTwiceCeresCostAndAnglesAreWrapped) {
   o.rows = 3;
   o.cols = 4;
   o.seed = 9;
+  o.cross_sigma_per_m = 0.08;  // anisotropic, rotated position covariances: U differs from L
   const SyntheticViewGraph s = makeGridViewGraph(o);
   std::vector<Pose2> start = perturbed(s.truth, 0.05, 0.1, 4);
   start[5].theta = 3.1;  // a start near the wrap

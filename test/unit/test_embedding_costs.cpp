@@ -206,12 +206,33 @@ TEST(TripletObservables, LargeNoiseMonteCarloMatchesTheExactQuadraticFormVarianc
   const double exact_s = o.dot_variance + secondOrderTerm(dotForm(), m.covariance);
   const double exact_d = o.cross_variance + secondOrderTerm(crossForm(), m.covariance);
   EXPECT_GT(exact_s / o.dot_variance - 1.0, 0.05);
+  EmbeddingOptions second_order;
+  second_order.second_order_variance = true;
+  const TripletObservables o2 = tripletObservables(m, second_order);
+  EXPECT_NEAR(o2.dot_variance, exact_s, 1e-12 * exact_s);
+  EXPECT_NEAR(o2.cross_variance, exact_d, 1e-12 * exact_d);
   double var_s = 0.0, var_d = 0.0;
   monteCarloVariances(m, kSamples, 14, &var_s, &var_d);
   // Heavier tails than Gaussian at this noise (kurtosis up to ~6: 5 standard errors ≈ 1.8 %): allow 2 %.
   EXPECT_NEAR(var_s / exact_s, 1.0, 0.02);
   EXPECT_NEAR(var_d / exact_d, 1.0, 0.02);
   EXPECT_GT(var_s / o.dot_variance - 1.0, 0.03);
+}
+
+TEST(TripletObservables, SecondOrderVarianceStaysPositiveForAShortLeg) {
+  // Go and return along a 1 mm edge: the first-order σ²_s ∝ |x_j|² σ² nearly vanishes (weight from the
+  // floor), the exact variance keeps the O(σ⁴) term; checked against Monte Carlo.
+  TripletMeasurement m = measurement({1e-3, 0.0}, {0.0, 0.0}, inheritedCovariance(0.01));
+  m.k = m.i;
+  EmbeddingOptions second_order;
+  second_order.second_order_variance = true;
+  const TripletObservables first = tripletObservables(m), exact = tripletObservables(m, second_order);
+  double var_s = 0.0, var_d = 0.0;
+  monteCarloVariances(m, kSamples, 15, &var_s, &var_d);
+  EXPECT_LT(first.dot_variance, 0.1 * var_s);
+  // s is far from Gaussian here (a χ²-like square): 5 standard errors √((κ−1)/N) with κ ≤ 15 ≈ 3 %.
+  EXPECT_NEAR(var_s / exact.dot_variance, 1.0, 0.04);
+  EXPECT_NEAR(var_d / exact.cross_variance, 1.0, 0.04);
 }
 
 TEST(TripletObservables, VariancesAreFlooredWhereTheGradientVanishes) {

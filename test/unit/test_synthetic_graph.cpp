@@ -47,7 +47,9 @@ TEST(SyntheticGraph, NoiseFreeMeasurementsAreConsistentWithTheTruth) {
   EXPECT_LT(headingObjective(g), 1e-18);
   EXPECT_LT(se2Chi2(g), 1e-18);
   for (const TripletMeasurement& m : s.triplets) {
-    if (m.k == m.i) EXPECT_EQ(m.x_k, Eigen::Vector2d::Zero());
+    if (m.k == m.i) {
+      EXPECT_EQ(m.x_k, Eigen::Vector2d::Zero());
+    }
   }
 }
 
@@ -74,7 +76,7 @@ TEST(SyntheticGraph, TripletCovarianceModel) {
   EXPECT_NEAR(c(0, 0), 0.02 * 0.02, 1e-15);
   EXPECT_NEAR(c(1, 1), 0.03 * 0.03, 1e-15);
   // k inherits j's error: C_jk = C_jj.
-  EXPECT_TRUE(c.topRightCorner<2, 2>().isApprox(c.topLeftCorner<2, 2>(), 1e-12));
+  EXPECT_TRUE((c.topRightCorner<2, 2>().isApprox(c.topLeftCorner<2, 2>(), 1e-12)));
   // x_k: j's along error + δθ·J·(0, 1) = (−δθ, 0) + leg-2 along (y) and cross (−x) errors.
   EXPECT_NEAR(c(2, 2), 0.02 * 0.02 + 0.05 * 0.05 * 1.0 + 0.03 * 0.03, 1e-15);
   EXPECT_NEAR(c(3, 3), 0.03 * 0.03 + 0.02 * 0.02, 1e-15);

@@ -33,16 +33,20 @@ namespace vgn {
 struct CatchmentOptions {
   Pose2 place;                            // where the snapshot is recorded (world frame)
   HomingTrialOptions trial;
-  double grid_spacing_m = 0.10;           // start grid: a square lattice through the place ...
-  double grid_radius_m = 0.50;            // ... within this distance of it (the place itself included)
+  // Start grid: a square lattice through the place within grid_radius_m of it (the place included).
+  // The default, ≈ 200 starts, takes 3–8 s per place on one core (-O2): a failing trial costs its 40
+  // warping estimates, a successful one 10–20.
+  double grid_spacing_m = 0.10;
+  double grid_radius_m = 0.80;
   double start_clearance_m = 0.01;        // free margin around the robot's disc at a start
   double success_radius_m = 0.10;         // ε of eq. 2
-  double homing_range_threshold = 0.7;    // d_corr threshold of eq. 5 (an NCC)
+  double homing_range_threshold = 0.6;    // d_corr threshold of eq. 5 (an NCC)
   double homing_range_spacing_m = 0.05;   // the finer grid for the H boundary (0: none)
-  double uncertainty_spacing_m = 0.01;    // the fine grid for U ...
+  double uncertainty_spacing_m = 0.005;   // the fine grid for U (U can be ~1 cm across) ...
   double uncertainty_radius_m = 0.10;     // ... within this distance of the place
   double liv_step_m = 0.01;
-  std::vector<double> distance_bin_edges_m = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5};  // success rate by distance
+  // Success rate by start distance: bin edges, increasing; empty = every 10 cm up to grid_radius_m.
+  std::vector<double> distance_bin_edges_m;
 
   // Throws InvalidArgument naming the first offending field.
   void validate() const;

@@ -61,6 +61,7 @@ struct HomingTrialResult {
   int iterations = 0;
   int avoidance_episodes = 0;
   int snapshots_rendered = 0;
+  int contact_steps = 0;                // physics steps with the robot touching a wall or an obstacle
   double duration_s = 0.0;              // sim time
   Pose2 start_pose;                     // world frame
   Pose2 final_pose;                     // true, world frame
@@ -82,7 +83,7 @@ struct HomingTrialResult {
 // share mutable state between calls.
 class HomingTrialRunner {
  public:
-  // Throws InvalidArgument on invalid options, ConfigError-free inputs assumed (validated arena).
+  // Throws InvalidArgument on invalid options or an unknown homing method. The arena is assumed valid.
   HomingTrialRunner(const Arena& arena, const RobotDescription& robot, const HomingTrialOptions& options);
 
   // The snapshot the robot records at `pose`: rendered with image noise drawn from `seed` (unless

@@ -18,6 +18,11 @@ struct EmbeddingOptions {
   double dot_variance_floor = 1e-10;      // σ²_s floor [m⁴]
   double cross_variance_floor = 1e-10;    // σ²_d floor [m⁴]
   double heading_variance_floor = 1e-8;   // σ²_Δω floor [rad²]
+  // Add the second-order term 2 tr((A C)²) to σ²_s and σ²_d, which makes them the exact variances of
+  // the quadratic forms s = zᵀA_s z, d = zᵀA_d z for Gaussian z = (x_j, x_k). The first-order variance
+  // (eqs 12/14) vanishes for a short leg (|x_j| → 0 or |x_k − x_j| → 0), giving such triplets a weight
+  // set only by the floor; the exact variance does not.
+  bool second_order_variance = false;
   int max_iterations = 200;
   double function_tolerance = 1e-12;
   double gradient_tolerance = 1e-12;
@@ -69,10 +74,13 @@ struct RelaxationReport {
   bool capped = false;
 };
 
-// Eq. 19: starting from node v (X_v = {v}), minimise Q over x_u only (a 2-variable Ceres problem with
-// the triplets that contain u, all other nodes fixed), then φ_u likewise; queue the neighbours of a
-// node that moved more than the threshold; stop when the queue is empty, the total movement is below
-// the threshold, or the cap is hit. Node 0 is never moved, and node 1 only along x.
+// Eq. 19: starting from node v (X_v = {v}), minimise Q over x_u only (a 2-variable problem with
+// the triplets that contain u, all other nodes fixed; Levenberg–Marquardt on the 2×2 normal equations
+// with Ceres' autodiff of the same residual functors as the batch), then φ_u by its closed form (notes
+// §3); queue the neighbours of a node that moved more than the threshold; stop when the queue is
+// empty, a pass (the nodes queued by the previous pass) moved less than total_move_threshold_m in
+// total and turned no node more than heading_threshold_rad, or the cap is hit. Node 0 is never moved,
+// and node 1 only along x.
 RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options = {});
 
 }  // namespace vgn

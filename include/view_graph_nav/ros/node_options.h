@@ -83,3 +83,29 @@ struct GraphMapperNodeOptions {
 GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const std::string& source);
 
 }  // namespace vgn
+
+#include "view_graph_nav/motion/combined_homing.h"
+
+namespace vgn {
+
+struct HomingNodeOptions {
+  std::string robot_file;            // required (IR layout, camera pixel count)
+  std::string method = "warping";    // "warping" or "min-warping"
+  WarpingOptions warping;
+  CombinedHomingOptions homing;      // homing.relative_integrator from the motion_model section
+  double control_rate_hz = 20.0;     // sim time
+  std::uint64_t seed = 3;            // obstacle avoidance's random durations
+  std::string get_graph_service = "get_graph";  // for goals given as a node id
+};
+
+// Keys: robot_file, method, seed, control_rate_hz, get_graph_service,
+// warping: {alpha_steps, psi_steps, rho_steps, rho_max, blur_sigma_px},
+// homing: {landmark_distance_m, step_gain, max_step_m, success_distance_ratio, success_iterations,
+//          max_iterations, max_avoidance_episodes, settle_s, snapshot_timeout_s},
+// move: {drive_speed_m_per_s, max_turn_speed_rad_per_s, obstacle_threshold},
+// avoidance: {trigger_threshold, clear_threshold},
+// motion_model: {alpha1..alpha4, segment_length_m, segment_angle_deg} (other keys there are ignored, so
+// the odometry node's YAML can be loaded into it).
+HomingNodeOptions parseHomingNodeOptions(const YAML::Node& node, const std::string& source);
+
+}  // namespace vgn

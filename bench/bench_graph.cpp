@@ -1,0 +1,289 @@
+// Embedding benchmarks (paper §3, notes §3–4).
+//
+// 1. RelaxNewMeasurement/<rows>x<cols>: local relaxation (eq. 19) time per new measurement on synthetic
+//    grid view graphs of 100, 1 000 and 10 000 nodes, each batch-solved to its optimum first. Every
+//    iteration adds one new noisy traversal i → j → k of the grid (a triplet and the heading change
+//    j → k) and relaxes from k; every 20 measurements the graph is reset to the optimum (untimed). Target: ≤ 2 ms per measurement, and the 10 000-node graph at most 2× the
+//    100-node one (the relaxation only touches the neighbourhood of the new measurement).
+// 2. PoseGraph/<file>/<method>: the real pose graphs intel.g2o and manhattan.g2o through the three
+//    methods — the SE(2) baseline (eq. 9), the triplet batch (eqs 10 + 18) and incremental local
+//    relaxation (nodes arriving in id order, each relaxed as it is added) — with χ² in g2o's convention
+//    (reference optima: intel 45.005, manhattan 3549.04; ring 11.163, whose ground truth also gives an
+//    RMS position error). The triplet batch runs twice: with the first-order variances of eqs 12/14
+//    and with the exact (second-order) variances (EmbeddingOptions::second_order_variance). The data folder is the first argument left
+//    after the benchmark flags, else the environment variable VGN_POSEGRAPH_DIR, else
+//    /work/shared/data/posegraph; a missing file skips that benchmark with an error message.
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "view_graph_nav/core/random.h"
+#include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/embedding_costs.h"
+#include "view_graph_nav/graph/pose_graph.h"
+#include "view_graph_nav/graph/synthetic_graph.h"
+
+namespace vgn {
+namespace {
+
+// ---------------------------------------------------------------------------------------------------
+// 1. Local relaxation per new measurement.
+
+struct GridFixture {
+  GridGraphOptions options;
+  SyntheticViewGraph synthetic;
+  ViewGraph optimum;  // the batch optimum of the synthetic measurements
+  ViewGraph graph;    // optimum plus the benchmark's new measurements since the last reset
+  std::vector<std::vector<NodeId>> adjacent;
+  Random rng{20070601};
+};
+
+GridFixture& gridFixture(int rows, int cols) {
+  static std::map<std::pair<int, int>, std::unique_ptr<GridFixture>> fixtures;
+  auto& slot = fixtures[{rows, cols}];
+  if (!slot) {
+    slot = std::make_unique<GridFixture>();
+    slot->options.rows = rows;
+    slot->options.cols = cols;
+    slot->options.seed = 7;
+    slot->synthetic = makeGridViewGraph(slot->options);
+    slot->optimum = slot->synthetic.makeGraph(slot->synthetic.truth);
+    solveTripletBatch(&slot->optimum);  // start at the optimum of the existing measurements
+    slot->graph = slot->optimum;
+    slot->adjacent.resize(slot->synthetic.truth.size());
+    for (const auto& e : slot->synthetic.edges) {
+      slot->adjacent[static_cast<std::size_t>(e.first)].push_back(e.second);
+      slot->adjacent[static_cast<std::size_t>(e.second)].push_back(e.first);
+    }
+  }
+  return *slot;
+}
+
+void BM_RelaxNewMeasurement(benchmark::State& state) {
+  GridFixture& f = gridFixture(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const std::vector<Pose2>& truth = f.synthetic.truth;
+  const double st2 = f.options.heading_sigma_per_sqrt_m * f.options.heading_sigma_per_sqrt_m;
+  long updates = 0, capped = 0, count = 0;
+  for (auto _ : state) {
+    // Every kReset measurements the graph goes back to the optimum (untimed), so that all sizes see the
+    // same measurement density; otherwise the 100-node graph would gain dozens of triplets per node.
+    constexpr int kReset = 20;
+    if (++count % kReset == 0) {
+      state.PauseTiming();
+      f.graph = f.optimum;
+      state.ResumeTiming();
+    }
+    // A new traversal i → j → k (k may be i: go and return), noisy from the model's covariance.
+    const NodeId j = f.rng.uniformInt(0, f.graph.nodeCount() - 1);
+    const auto& adj = f.adjacent[static_cast<std::size_t>(j)];
+    const NodeId i = adj[static_cast<std::size_t>(f.rng.uniformInt(0, static_cast<int>(adj.size()) - 1))];
+    const NodeId k = adj[static_cast<std::size_t>(f.rng.uniformInt(0, static_cast<int>(adj.size()) - 1))];
+    TripletMeasurement m =
+        modelTriplet(truth[static_cast<std::size_t>(i)], truth[static_cast<std::size_t>(j)],
+                     truth[static_cast<std::size_t>(k)], i, j, k, f.options);
+    const Eigen::VectorXd e = sampleGaussian(m.covariance, &f.rng);
+    m.x_j += e.head<2>();
+    m.x_k += e.tail<2>();
+    HeadingMeasurement h;
+    h.from = j;
+    h.to = k;
+    h.variance_rad2 = st2 * (truth[static_cast<std::size_t>(k)].position() - truth[static_cast<std::size_t>(j)].position()).norm();
+    h.delta_rad = wrapAngle(truth[static_cast<std::size_t>(k)].theta - truth[static_cast<std::size_t>(j)].theta +
+                            f.rng.gaussian(std::sqrt(h.variance_rad2)));
+    f.graph.addTriplet(m);
+    f.graph.addHeading(h);
+    const RelaxationReport r = relaxLocally(&f.graph, k);
+    updates += r.node_updates;
+    capped += r.capped ? 1 : 0;
+  }
+  state.counters["nodes"] = f.graph.nodeCount();
+  state.counters["updates_per_meas"] = benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kAvgIterations);
+  state.counters["capped_frac"] = benchmark::Counter(static_cast<double>(capped), benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_RelaxNewMeasurement)
+    ->Args({10, 10})
+    ->Args({25, 40})
+    ->Args({100, 100})
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(2.0);
+
+// ---------------------------------------------------------------------------------------------------
+// 2. Real pose graphs through the three methods.
+
+std::string& dataDir() {
+  static std::string dir = [] {
+    const char* env = std::getenv("VGN_POSEGRAPH_DIR");
+    return std::string(env != nullptr && *env != '\0' ? env : "/work/shared/data/posegraph");
+  }();
+  return dir;
+}
+
+// Incremental use of eq. 19: node v arrives with every measurement whose nodes are all ≤ v, starts at
+// its predecessor's estimate composed with the odometry relation (v−1 → v) if there is one (else at
+// the file's initial guess), and is relaxed. Returns the summed relaxation time and updates.
+ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, double* time_s, long* updates,
+                             long* capped) {
+  const int n = full.nodeCount();
+  std::vector<std::vector<int>> relations_at(static_cast<std::size_t>(n)), triplets_at(static_cast<std::size_t>(n)),
+      headings_at(static_cast<std::size_t>(n));
+  for (std::size_t r = 0; r < full.poseRelations().size(); ++r) {
+    const PoseRelation& p = full.poseRelations()[r];
+    relations_at[static_cast<std::size_t>(std::max(p.from, p.to))].push_back(static_cast<int>(r));
+  }
+  for (std::size_t t = 0; t < full.triplets().size(); ++t) {
+    const TripletMeasurement& m = full.triplets()[t];
+    triplets_at[static_cast<std::size_t>(std::max(m.i, std::max(m.j, m.k)))].push_back(static_cast<int>(t));
+  }
+  for (std::size_t h = 0; h < full.headings().size(); ++h) {
+    const HeadingMeasurement& m = full.headings()[h];
+    headings_at[static_cast<std::size_t>(std::max(m.from, m.to))].push_back(static_cast<int>(h));
+  }
+  ViewGraph g;
+  *time_s = 0.0;
+  *updates = 0;
+  *capped = 0;
+  for (int v = 0; v < n; ++v) {
+    Pose2 start = pg.poses[static_cast<std::size_t>(v)];
+    for (int r : relations_at[static_cast<std::size_t>(v)]) {
+      const PoseRelation& p = full.poseRelations()[static_cast<std::size_t>(r)];
+      if (p.from == v - 1 && p.to == v) start = compose(g.node(v - 1).pose, p.delta);
+    }
+    g.addNode(Snapshot{}, start);
+    for (int r : relations_at[static_cast<std::size_t>(v)]) g.addPoseRelation(full.poseRelations()[static_cast<std::size_t>(r)]);
+    for (int t : triplets_at[static_cast<std::size_t>(v)]) g.addTriplet(full.triplets()[static_cast<std::size_t>(t)]);
+    for (int h : headings_at[static_cast<std::size_t>(v)]) g.addHeading(full.headings()[static_cast<std::size_t>(h)]);
+    const RelaxationReport r = relaxLocally(&g, v);
+    *time_s += r.time_s;
+    *updates += r.node_updates;
+    *capped += r.capped ? 1 : 0;
+  }
+  return g;
+}
+
+enum class Method { kSe2, kTripletBatch, kTripletBatchSecondOrder, kRelaxation, kRelaxationThenBatch };
+
+// RMS position error after the best rigid alignment (for ring.g2o, which has a ground-truth file).
+double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth) {
+  const std::size_t n = estimate.size();
+  Eigen::Vector2d ce = Eigen::Vector2d::Zero(), ct = Eigen::Vector2d::Zero();
+  for (std::size_t v = 0; v < n; ++v) {
+    ce += estimate[v].position();
+    ct += truth[v].position();
+  }
+  ce /= static_cast<double>(n);
+  ct /= static_cast<double>(n);
+  double c = 0.0, s = 0.0;
+  for (std::size_t v = 0; v < n; ++v) {
+    const Eigen::Vector2d a = estimate[v].position() - ce, b = truth[v].position() - ct;
+    c += a.dot(b);
+    s += a.x() * b.y() - a.y() * b.x();
+  }
+  const Eigen::Matrix2d r = rotation(std::atan2(s, c));
+  double sum = 0.0;
+  for (std::size_t v = 0; v < n; ++v) sum += (r * (estimate[v].position() - ce) + ct - truth[v].position()).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(n));
+}
+
+void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::string& truth_file, Method method) {
+  PoseGraph2D pg, truth;
+  try {
+    pg = readPoseGraph(dataDir() + "/" + file);
+    if (!truth_file.empty()) truth = readPoseGraph(dataDir() + "/" + truth_file);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const ViewGraph imported = viewGraphFromPoseGraph(pg);
+  EmbeddingOptions options;
+  options.max_iterations = 500;
+  for (auto _ : state) {
+    ViewGraph g = imported;
+    double solve_time = 0.0;
+    int iterations = 0;
+    long updates = 0, capped = 0;
+    bool converged = true;
+    EmbeddingOptions objective_options = options;  // the weights Q_p is reported with
+    switch (method) {
+      case Method::kSe2: {
+        const SolveReport r = solveSe2Batch(&g, options);
+        solve_time = r.time_s;
+        iterations = r.iterations;
+        converged = r.converged;
+        break;
+      }
+      case Method::kTripletBatch:
+      case Method::kTripletBatchSecondOrder: {
+        EmbeddingOptions o = options;
+        o.second_order_variance = method == Method::kTripletBatchSecondOrder;
+        objective_options = o;
+        const SolveReport r = solveTripletBatch(&g, o);
+        solve_time = r.time_s;
+        iterations = r.iterations;
+        converged = r.converged;
+        break;
+      }
+      case Method::kRelaxation:
+      case Method::kRelaxationThenBatch: {
+        g = relaxIncrementally(imported, pg, &solve_time, &updates, &capped);
+        if (method == Method::kRelaxationThenBatch) {
+          const SolveReport r = solveTripletBatch(&g, options);
+          solve_time += r.time_s;
+          iterations = r.iterations;
+          converged = r.converged;
+        }
+        break;
+      }
+    }
+    const std::vector<Pose2> poses = nodePoses(g);
+    state.counters["chi2_g2o"] = g2oChi2(pg, poses);
+    state.counters["chi2_initial"] = g2oChi2(pg);
+    state.counters["Qp"] = positionObjective(g, objective_options);
+    state.counters["Qr"] = headingObjective(g);
+    state.counters["solve_s"] = solve_time;
+    state.counters["iterations"] = iterations;
+    state.counters["converged"] = converged ? 1 : 0;
+    if (!truth.poses.empty()) state.counters["rms_vs_truth_m"] = alignedRms(poses, truth.poses);
+    if (updates > 0) {
+      state.counters["node_updates"] = static_cast<double>(updates);
+      state.counters["capped_calls"] = static_cast<double>(capped);
+      state.counters["us_per_node"] = 1e6 * solve_time / g.nodeCount();
+    }
+  }
+  state.counters["nodes"] = imported.nodeCount();
+  state.counters["triplets"] = static_cast<double>(imported.triplets().size());
+}
+
+void registerPoseGraphBenchmarks() {
+  const std::pair<const char*, Method> methods[] = {{"se2_batch", Method::kSe2},
+                                                   {"triplet_batch", Method::kTripletBatch},
+                                                   {"triplet_batch_2nd_order_var", Method::kTripletBatchSecondOrder},
+                                                   {"relaxation", Method::kRelaxation},
+                                                   {"relaxation+triplet_batch", Method::kRelaxationThenBatch}};
+  const std::pair<const char*, const char*> files[] = {
+      {"intel.g2o", ""}, {"manhattan.g2o", ""}, {"ring.g2o", "ring_ground_truth.g2o"}};
+  for (const auto& [file, truth_file] : files) {
+    for (const auto& [name, method] : methods) {
+      benchmark::RegisterBenchmark((std::string("PoseGraph/") + file + "/" + name).c_str(), BM_PoseGraph,
+                                   std::string(file), std::string(truth_file), method)
+          ->Iterations(1)
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace vgn
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (argc > 1) vgn::dataDir() = argv[1];  // the first argument the benchmark library did not consume
+  vgn::registerPoseGraphBenchmarks();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

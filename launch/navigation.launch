@@ -1,0 +1,31 @@
+<?xml version="1.0"?>
+<!-- The simulated robot with the navigation nodes: homing (the only cmd_vel publisher, actions
+     `home` and `move`) and, optionally, graph_mapper (which then owns map → odom). -->
+<launch>
+  <arg name="arena" default="$(find view_graph_nav)/config/arenas/cluttered_300x300.yaml"/>
+  <arg name="robot" default="$(find view_graph_nav)/config/robot.yaml"/>
+  <arg name="seed" default="1"/>
+  <arg name="rate" default="1.0"/>
+  <arg name="rviz" default="false"/>
+  <arg name="mapper" default="true" doc="start graph_mapper (it publishes map → odom)"/>
+
+  <include file="$(find view_graph_nav)/launch/sim.launch">
+    <arg name="arena" value="$(arg arena)"/>
+    <arg name="robot" value="$(arg robot)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="rate" value="$(arg rate)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="map_to_odom" value="$(eval not arg('mapper'))"/>
+  </include>
+
+  <node pkg="view_graph_nav" type="homing" name="homing" output="screen">
+    <rosparam file="$(find view_graph_nav)/config/homing.yaml" command="load"/>
+    <rosparam file="$(find view_graph_nav)/config/odometry.yaml" command="load" ns="motion_model"/>
+    <param name="robot_file" value="$(arg robot)"/>
+    <param name="seed" value="$(eval int(arg('seed')) + 2)"/>
+  </node>
+
+  <node if="$(arg mapper)" pkg="view_graph_nav" type="graph_mapper" name="graph_mapper" output="screen">
+    <rosparam file="$(find view_graph_nav)/config/graph_mapper.yaml" command="load"/>
+  </node>
+</launch>

@@ -1,0 +1,451 @@
+#include "view_graph_nav/motion/combined_homing.h"
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <vector>
+
+#include <Eigen/LU>
+#include <gtest/gtest.h>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/motion/diff_drive.h"
+#include "view_graph_nav/vision/snapshot_ops.h"
+
+namespace vgn {
+namespace {
+
+const std::vector<IrSensorPlacement> kLayout = IrOptions::defaultKheperaLayout();
+constexpr double kDt = 0.05;  // 20 Hz control, snapshots at 10 Hz
+
+// A textured 72-pixel panorama.
+Snapshot pattern() {
+  Snapshot s;
+  for (int n = 0; n < 72; ++n) {
+    s.values.push_back(120.0 + 60.0 * std::sin(n * kTwoPi / 72.0) + 40.0 * std::sin(3.0 * n * kTwoPi / 72.0 + 1.0) +
+                       (n % 7 == 0 ? 30.0 : 0.0));
+  }
+  return s;
+}
+
+// A homing method with scripted answers (the last one repeats); records when it was called.
+class ScriptedHoming : public SnapshotHoming {
+ public:
+  explicit ScriptedHoming(std::vector<HomingEstimate> script) : script_(std::move(script)) {}
+  HomingEstimate estimate(const Snapshot& home, const Snapshot& current) const override {
+    requireValidSnapshot(home, "home");
+    requireValidSnapshot(current, "current");
+    const std::size_t i = std::min(calls_, script_.size() - 1);
+    ++calls_;
+    return script_[i];
+  }
+  std::string name() const override { return "scripted"; }
+  std::size_t calls() const { return calls_; }
+
+ private:
+  std::vector<HomingEstimate> script_;
+  mutable std::size_t calls_ = 0;
+};
+
+HomingEstimate estimate(double distance_ratio, double beta = 0.0, double similarity = 0.9) {
+  HomingEstimate e;
+  e.distance_ratio = distance_ratio;
+  e.home_direction_rad = beta;
+  e.similarity = similarity;
+  return e;
+}
+
+// The controller in a loop with an ideal unicycle (odometry = truth).
+struct Harness {
+  std::shared_ptr<ScriptedHoming> homing;
+  CombinedHoming controller;
+  Pose2 pose;
+  int tick = 0;
+  std::function<IrReadings(const Harness&)> ir = [](const Harness&) { return IrReadings(8, 0); };
+  std::function<Snapshot(const Harness&)> view = [](const Harness&) { return pattern(); };
+  bool provide_snapshots = true;
+  std::vector<Pose2> pose_at_iteration;       // the pose when each estimate was made
+  std::vector<HomingPhase> phases;            // the phase sequence (without repeats)
+  std::vector<BodyIncrement> increments;      // what the unicycle did each tick
+  bool forward_into_obstacle = false;
+
+  Harness(std::vector<HomingEstimate> script, const CombinedHomingOptions& options = {}, std::uint64_t seed = 1)
+      : homing(std::make_shared<ScriptedHoming>(std::move(script))), controller(kLayout, homing, options, seed) {}
+
+  double t() const { return tick * kDt; }
+
+  void run(double max_s) {
+    StampedSnapshot latest;
+    bool has = false;
+    while (controller.running() && t() < max_s) {
+      if (provide_snapshots && tick % 2 == 0) {
+        latest = {t(), view(*this)};
+        has = true;
+      }
+      const IrReadings readings = ir(*this);
+      const int before = controller.status().iterations;
+      const VelocityCommand c = controller.update(t(), pose, readings, has ? &latest : nullptr);
+      if (controller.status().iterations != before) pose_at_iteration.push_back(pose);
+      if (phases.empty() || phases.back() != controller.status().phase) phases.push_back(controller.status().phase);
+      if (c.v_m_per_s > 0.0 && controller.avoidance().sectors().obstacleAhead(readings, 150.0)) {
+        forward_into_obstacle = true;
+      }
+      const BodyIncrement inc{c.v_m_per_s * kDt, c.omega_rad_per_s * kDt};
+      increments.push_back(inc);
+      pose = integrateArc(pose, inc);
+      ++tick;
+    }
+  }
+};
+
+TEST(CombinedHomingOptions, ValidateNamesTheField) {
+  CombinedHomingOptions o;
+  EXPECT_NO_THROW(o.validate());
+  auto expectRefused = [](CombinedHomingOptions bad, const std::string& field) {
+    try {
+      bad.validate();
+      ADD_FAILURE() << field << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  o.landmark_distance_m = 0.0;
+  expectRefused(o, "landmark_distance_m");
+  o = {};
+  o.max_step_m = -0.01;
+  expectRefused(o, "max_step_m");
+  o = {};
+  o.success_distance_ratio = 1.0;
+  expectRefused(o, "success_distance_ratio");
+  o = {};
+  o.success_iterations = 0;
+  expectRefused(o, "success_iterations");
+  o = {};
+  o.max_iterations = 1;
+  expectRefused(o, "max_iterations");
+  o = {};
+  o.max_avoidance_episodes = 0;
+  expectRefused(o, "max_avoidance_episodes");
+  o = {};
+  o.snapshot_timeout_s = 0.0;
+  expectRefused(o, "snapshot_timeout_s");
+  o = {};
+  o.move.lookahead_m = 0.0;
+  expectRefused(o, "lookahead_m");
+  o = {};
+  o.avoidance.turn_speed_rad_per_s = std::numeric_limits<double>::quiet_NaN();
+  expectRefused(o, "turn_speed_rad_per_s");
+  EXPECT_THROW(CombinedHoming(kLayout, nullptr, CombinedHomingOptions{}, 1), InvalidArgument);
+}
+
+TEST(ArcIncrementBetween, RecoversArcsExactly) {
+  const Pose2 from{0.3, -0.7, 2.9};
+  for (const BodyIncrement& inc : {BodyIncrement{0.02, 0.0}, BodyIncrement{0.02, 0.3}, BodyIncrement{-0.015, 0.2},
+                                   BodyIncrement{0.0, -0.4}, BodyIncrement{0.05, -2.5}, BodyIncrement{-0.01, -3.0},
+                                   BodyIncrement{1e-7, 1e-10}}) {
+    const BodyIncrement got = arcIncrementBetween(from, integrateArc(from, inc));
+    EXPECT_NEAR(got.ds_m, inc.ds_m, 1e-12) << inc.ds_m << " " << inc.dtheta_rad;
+    EXPECT_NEAR(got.dtheta_rad, inc.dtheta_rad, 1e-12);
+  }
+  const BodyIncrement none = arcIncrementBetween(from, from);
+  EXPECT_EQ(none.ds_m, 0.0);
+  EXPECT_EQ(none.dtheta_rad, 0.0);
+}
+
+TEST(CombinedHoming, SucceedsAfterTwoConsecutiveZeroRatios) {
+  CombinedHomingOptions o;
+  o.landmark_distance_m = 0.5;
+  o.step_gain = 0.5;
+  o.max_step_m = 0.05;
+  // Steps: min(0.05, 0.5·0.4·0.5 = 0.1) = 0.05, then min(0.05, 0.5·0.12·0.5 = 0.03) = 0.03, then
+  // nothing twice.
+  Harness h({estimate(0.4), estimate(0.12), estimate(0.0, 2.0), estimate(0.0, -1.0, 0.97)}, o);
+  // The last view is the one of a robot on the home place turned 20° counter-clockwise.
+  const double upsilon = degToRad(20.0);
+  h.view = [&](const Harness& self) {
+    return self.controller.status().iterations >= 3 ? rotated(pattern(), upsilon) : pattern();
+  };
+  h.controller.start(0.0, h.pose, pattern());
+  EXPECT_TRUE(h.controller.running());
+  EXPECT_EQ(h.controller.status().phase, HomingPhase::kStopping);  // no metric vector: visual at once
+  h.run(60.0);
+  const HomingStatus& s = h.controller.status();
+  ASSERT_EQ(s.state, HomingState::kSucceeded) << s.message;
+  EXPECT_EQ(s.reason, HomingFailure::kNone);
+  EXPECT_EQ(s.iterations, 4);
+  EXPECT_EQ(h.homing->calls(), 4u);
+  EXPECT_EQ(s.zero_ratio_streak, 2);
+  EXPECT_DOUBLE_EQ(s.last_similarity, 0.97);
+  EXPECT_EQ(s.phase, HomingPhase::kFinished);
+  // Drove 5 + 3 cm straight ahead (β = 0), and did not move between the two zero-ρ iterations.
+  ASSERT_EQ(h.pose_at_iteration.size(), 4u);
+  EXPECT_NEAR(h.pose_at_iteration[1].x, 0.05, 0.003);
+  EXPECT_NEAR(h.pose_at_iteration[2].x, 0.08, 0.004);
+  EXPECT_EQ(h.pose_at_iteration[3].x, h.pose_at_iteration[2].x);
+  EXPECT_EQ(h.pose_at_iteration[3].theta, h.pose_at_iteration[2].theta);
+  // υ = φ_t − φ_r (eq. 15) of that last view: +20°.
+  ASSERT_TRUE(s.has_heading_offset);
+  EXPECT_NEAR(s.heading_offset_rad, upsilon, degToRad(0.5));
+  // The relative path integrator saw the whole trial.
+  EXPECT_NEAR(s.pose_change.x, h.pose.x, 1e-9);
+  EXPECT_NEAR(s.pose_change.y, h.pose.y, 1e-9);
+  EXPECT_GT(s.pose_change_covariance(0, 0), 0.0);
+  EXPECT_GT(s.pose_change_covariance.determinant(), 0.0);
+  EXPECT_NE(s.message.find("4 iterations"), std::string::npos);
+  // Finished: zero commands, no more estimates.
+  const VelocityCommand c = h.controller.update(h.t(), h.pose, IrReadings(8, 0), nullptr);
+  EXPECT_EQ(c.v_m_per_s, 0.0);
+  EXPECT_EQ(c.omega_rad_per_s, 0.0);
+  EXPECT_STREQ(toString(s.state), "succeeded");
+}
+
+TEST(CombinedHoming, NonZeroRatioResetsTheStreak) {
+  Harness h({estimate(0.0), estimate(0.3), estimate(0.0), estimate(0.0)});
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(60.0);
+  ASSERT_EQ(h.controller.status().state, HomingState::kSucceeded);
+  EXPECT_EQ(h.controller.status().iterations, 4);
+}
+
+TEST(CombinedHoming, SuccessThresholdOnTheDistanceRatio) {
+  CombinedHomingOptions o;
+  o.success_distance_ratio = 0.05;
+  Harness h({estimate(0.05), estimate(0.04)}, o);
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(60.0);
+  EXPECT_EQ(h.controller.status().state, HomingState::kSucceeded);
+  EXPECT_EQ(h.controller.status().iterations, 2);
+}
+
+TEST(CombinedHoming, StepIsTurnByBetaThenMinOfMaxStepAndKRhoR) {
+  CombinedHomingOptions o;
+  o.landmark_distance_m = 0.4;
+  o.step_gain = 0.5;
+  o.max_step_m = 0.05;
+  for (const auto& [rho, expected] : {std::pair<double, double>{0.1, 0.02}, {0.2, 0.04}, {0.9, 0.05}}) {
+    Harness h({estimate(rho, 1.2), estimate(0.0), estimate(0.0)}, o);
+    h.controller.start(0.0, h.pose, pattern());
+    while (h.controller.status().iterations == 0 && h.t() < 5.0) h.run(h.t() + kDt);
+    EXPECT_EQ(h.controller.status().phase, HomingPhase::kVisualStep);
+    EXPECT_DOUBLE_EQ(h.controller.move().motion().distance_m, expected) << rho;
+    EXPECT_DOUBLE_EQ(h.controller.move().motion().turn_rad, 1.2);
+    EXPECT_DOUBLE_EQ(h.controller.status().home_vector.turn_rad, 1.2);
+    EXPECT_DOUBLE_EQ(h.controller.status().home_vector.distance_m, rho * 0.4);  // ρ*·R
+    h.run(60.0);
+    ASSERT_EQ(h.controller.status().state, HomingState::kSucceeded);
+    // Turned to β and drove the step.
+    EXPECT_NEAR(h.pose.theta, 1.2, 0.03);
+    EXPECT_NEAR(h.pose.position().norm(), expected, 0.003);
+  }
+}
+
+TEST(CombinedHoming, UsesOnlySnapshotsStampedAfterTheStop) {
+  CombinedHomingOptions o;
+  o.settle_s = 0.2;
+  auto homing = std::make_shared<ScriptedHoming>(std::vector<HomingEstimate>{estimate(0.0), estimate(0.0)});
+  CombinedHoming c(kLayout, homing, o, 1);
+  const IrReadings ir(8, 0);
+  const Pose2 pose;
+  const StampedSnapshot stale{-0.5, pattern()};
+  c.start(0.0, pose, pattern());
+  EXPECT_FALSE(c.wantsSnapshot());  // still settling
+  for (int i = 1; i <= 6; ++i) c.update(i * kDt, pose, ir, &stale);
+  EXPECT_TRUE(c.wantsSnapshot());
+  EXPECT_DOUBLE_EQ(c.snapshotWantedAfter_s(), 0.2);
+  EXPECT_EQ(homing->calls(), 0u);  // the stale one was never used
+  const StampedSnapshot early{0.19, pattern()};
+  c.update(0.35, pose, ir, &early);
+  EXPECT_EQ(homing->calls(), 0u);
+  const StampedSnapshot fresh{0.2, pattern()};
+  c.update(0.4, pose, ir, &fresh);
+  EXPECT_EQ(homing->calls(), 1u);
+  EXPECT_EQ(c.status().iterations, 1);
+  // ρ* = 0 once: waits for another fresh snapshot, the same one does not count twice.
+  EXPECT_TRUE(c.wantsSnapshot());
+  c.update(0.45, pose, ir, &fresh);
+  c.update(0.5, pose, ir, nullptr);
+  EXPECT_EQ(homing->calls(), 1u);
+  const StampedSnapshot next{0.5, pattern()};
+  c.update(0.55, pose, ir, &next);
+  EXPECT_EQ(homing->calls(), 2u);
+  EXPECT_EQ(c.status().state, HomingState::kSucceeded);
+}
+
+TEST(CombinedHoming, FailsAfterTooManyIterations) {
+  CombinedHomingOptions o;
+  o.max_iterations = 5;
+  Harness h({estimate(0.5, 0.7)}, o);
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(200.0);
+  const HomingStatus& s = h.controller.status();
+  EXPECT_EQ(s.state, HomingState::kFailed);
+  EXPECT_EQ(s.reason, HomingFailure::kTooManyIterations);
+  EXPECT_STREQ(toString(s.reason), "too_many_iterations");
+  EXPECT_EQ(s.iterations, 5);
+  EXPECT_EQ(h.homing->calls(), 5u);
+  EXPECT_FALSE(s.has_heading_offset);
+  EXPECT_NE(s.message.find("5 iterations"), std::string::npos);
+  // Bounded time: 5 iterations of at most (settle + snapshot wait + turn + 5 cm drive) each.
+  EXPECT_LT(s.finished_s, 5 * (0.2 + 0.1 + 0.7 / 0.15 + 0.05 / 0.008) + 1.0);
+}
+
+TEST(CombinedHoming, FailsAfterRepeatedAvoidance) {
+  // An obstacle straight ahead whatever the heading: every step is blocked as it starts to drive.
+  Harness h({estimate(0.5, 0.4)});
+  h.ir = [](const Harness&) {
+    IrReadings ir(8, 0);
+    ir[2] = ir[3] = 600;
+    ir[1] = 300;
+    return ir;
+  };
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(200.0);
+  const HomingStatus& s = h.controller.status();
+  EXPECT_EQ(s.state, HomingState::kFailed);
+  EXPECT_EQ(s.reason, HomingFailure::kRepeatedAvoidance);
+  EXPECT_EQ(s.avoidance_episodes, 3);
+  EXPECT_EQ(s.iterations, 3);  // one blocked step per iteration
+  EXPECT_FALSE(h.forward_into_obstacle);
+  EXPECT_FALSE(h.controller.avoidance().active());  // the third episode was completed
+  // The phases: stop, snapshot, step, avoid — three times.
+  int avoiding = 0;
+  for (HomingPhase p : h.phases) avoiding += p == HomingPhase::kAvoiding ? 1 : 0;
+  EXPECT_EQ(avoiding, 3);
+}
+
+TEST(CombinedHoming, Cancel) {
+  Harness h({estimate(0.5)});
+  h.controller.cancel(0.0);  // idle: no effect
+  EXPECT_EQ(h.controller.status().state, HomingState::kIdle);
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(2.0);
+  ASSERT_TRUE(h.controller.running());
+  h.controller.cancel(h.t());
+  EXPECT_EQ(h.controller.status().state, HomingState::kFailed);
+  EXPECT_EQ(h.controller.status().reason, HomingFailure::kCancelled);
+  EXPECT_STREQ(toString(HomingFailure::kCancelled), "cancelled");
+  const VelocityCommand c = h.controller.update(h.t(), h.pose, IrReadings(8, 0), nullptr);
+  EXPECT_EQ(c.v_m_per_s, 0.0);
+  EXPECT_EQ(c.omega_rad_per_s, 0.0);
+  EXPECT_FALSE(h.controller.move().running());
+  h.controller.cancel(h.t());  // finished: no effect
+  EXPECT_EQ(h.controller.status().reason, HomingFailure::kCancelled);
+}
+
+TEST(CombinedHoming, FailsWithoutFreshSnapshots) {
+  CombinedHomingOptions o;
+  o.settle_s = 0.2;
+  o.snapshot_timeout_s = 1.0;
+  Harness h({estimate(0.5)}, o);
+  h.provide_snapshots = false;
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(10.0);
+  EXPECT_EQ(h.controller.status().reason, HomingFailure::kSnapshotTimeout);
+  EXPECT_NEAR(h.controller.status().finished_s, 0.2 + 1.0, kDt + 1e-9);
+}
+
+TEST(CombinedHoming, UnusableSnapshotFailsCleanly) {
+  auto warping = std::make_shared<ImageWarping>(72, WarpingOptions{});
+  CombinedHoming c(kLayout, warping, CombinedHomingOptions{}, 1);
+  Snapshot flat;
+  flat.values.assign(72, 100.0);
+  EXPECT_THROW(c.start(0.0, {}, Snapshot{}), InvalidArgument);
+  EXPECT_FALSE(c.running());
+  c.start(0.0, {}, pattern());
+  const StampedSnapshot current{1.0, flat};  // zero variance: warping refuses it
+  for (int i = 1; i <= 10 && c.running(); ++i) c.update(0.2 + i * kDt, {}, IrReadings(8, 0), &current);
+  EXPECT_EQ(c.status().state, HomingState::kFailed);
+  EXPECT_EQ(c.status().reason, HomingFailure::kInvalidSnapshot);
+  EXPECT_NE(c.status().message.find("unusable snapshot"), std::string::npos);
+}
+
+TEST(CombinedHoming, FollowsTheMetricVectorFirst) {
+  Harness h({estimate(0.0), estimate(0.0)});
+  const Eigen::Vector2d goal(0.3, 0.1);
+  h.pose = {0.0, 0.0, -0.5};
+  h.controller.start(0.0, h.pose, pattern(), goal);
+  EXPECT_EQ(h.controller.status().phase, HomingPhase::kMetricVector);
+  EXPECT_NEAR(h.controller.status().home_vector.distance_m, goal.norm(), 1e-12);
+  EXPECT_NEAR(h.controller.status().home_vector.turn_rad, std::atan2(0.1, 0.3) + 0.5, 1e-12);
+  EXPECT_FALSE(h.controller.wantsSnapshot());
+  h.run(60.0);
+  ASSERT_EQ(h.controller.status().state, HomingState::kSucceeded);
+  ASSERT_EQ(h.pose_at_iteration.size(), 2u);
+  // No estimate before the metric goal was reached.
+  EXPECT_LT((h.pose_at_iteration[0].position() - goal).norm(), 0.005);
+  EXPECT_EQ(h.phases.front(), HomingPhase::kMetricVector);
+  // The same with the paper's polar vector p = (turn, distance) from the start pose (eq. 3).
+  Harness g({estimate(0.0), estimate(0.0)});
+  g.pose = {0.0, 0.0, -0.5};
+  g.controller.startWithVector(0.0, g.pose, pattern(), {std::atan2(0.1, 0.3) + 0.5, goal.norm()});
+  g.run(60.0);
+  ASSERT_EQ(g.pose_at_iteration.size(), 2u);
+  EXPECT_LT((g.pose_at_iteration[0].position() - goal).norm(), 0.005);
+}
+
+TEST(CombinedHoming, AvoidanceInTheMetricPhaseResumesTheVectorThenAborts) {
+  // A wall across the way at x = 0.1 (seen ahead when facing +x): the metric vector to (0.3, 0) is
+  // blocked every time it is resumed.
+  Harness h({estimate(0.0)});
+  h.ir = [](const Harness& self) {
+    IrReadings ir(8, 0);
+    if (self.pose.x > 0.08 && std::abs(wrapAngle(self.pose.theta)) < degToRad(60.0)) ir[2] = ir[3] = 500;
+    return ir;
+  };
+  h.controller.start(0.0, h.pose, pattern(), Eigen::Vector2d(0.3, 0.0));
+  h.run(120.0);
+  const HomingStatus& s = h.controller.status();
+  EXPECT_EQ(s.reason, HomingFailure::kRepeatedAvoidance);
+  EXPECT_EQ(s.iterations, 0);  // never reached the visual phase
+  EXPECT_EQ(h.homing->calls(), 0u);
+  EXPECT_FALSE(h.forward_into_obstacle);
+  const std::vector<HomingPhase> expected = {HomingPhase::kMetricVector, HomingPhase::kAvoiding,
+                                             HomingPhase::kMetricVector, HomingPhase::kAvoiding,
+                                             HomingPhase::kMetricVector, HomingPhase::kAvoiding,
+                                             HomingPhase::kFinished};
+  EXPECT_EQ(h.phases, expected);
+  EXPECT_LT(h.pose.x, 0.1);
+}
+
+TEST(CombinedHoming, PoseChangeFromPosesEqualsFedIncrements) {
+  Harness h({estimate(0.6, 1.0), estimate(0.3, -2.0), estimate(0.2, 0.5), estimate(0.0), estimate(0.0)});
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(60.0);
+  ASSERT_EQ(h.controller.status().state, HomingState::kSucceeded);
+  // A second controller that is fed the raw increments instead of odometry poses.
+  CombinedHomingOptions o;
+  o.integrate_odometry_poses = false;
+  CombinedHoming fed(kLayout, std::make_shared<ScriptedHoming>(std::vector<HomingEstimate>{estimate(0.5)}), o, 1);
+  fed.start(0.0, {}, pattern());
+  for (const BodyIncrement& inc : h.increments) fed.addOdometryIncrement(inc);
+  const HomingStatus& a = h.controller.status();
+  const HomingStatus& b = fed.status();
+  EXPECT_NEAR(a.pose_change.x, b.pose_change.x, 1e-9);
+  EXPECT_NEAR(a.pose_change.y, b.pose_change.y, 1e-9);
+  EXPECT_NEAR(wrapAngle(a.pose_change.theta - b.pose_change.theta), 0.0, 1e-9);
+  EXPECT_LT((a.pose_change_covariance - b.pose_change_covariance).cwiseAbs().maxCoeff(),
+            1e-9 * b.pose_change_covariance.cwiseAbs().maxCoeff());
+  // And it equals the true relative pose (odometry is ideal here).
+  EXPECT_NEAR(a.pose_change.x, h.pose.x, 1e-9);
+  EXPECT_NEAR(a.pose_change.y, h.pose.y, 1e-9);
+  EXPECT_NEAR(wrapAngle(a.pose_change.theta - h.pose.theta), 0.0, 1e-9);
+  EXPECT_THROW(fed.addOdometryIncrement({std::nan(""), 0.0}), InvalidArgument);
+}
+
+TEST(CombinedHoming, RestartResetsCountersAndBadInputThrows) {
+  Harness h({estimate(0.5)});
+  h.controller.start(0.0, h.pose, pattern());
+  h.run(5.0);
+  ASSERT_GT(h.controller.status().iterations, 0);
+  h.controller.start(h.t(), h.pose, pattern());
+  EXPECT_EQ(h.controller.status().iterations, 0);
+  EXPECT_EQ(h.controller.status().avoidance_episodes, 0);
+  EXPECT_DOUBLE_EQ(h.controller.status().started_s, h.t());
+  EXPECT_THROW(h.controller.update(h.t(), h.pose, IrReadings(3, 0), nullptr), InvalidArgument);
+  EXPECT_THROW(h.controller.update(std::nan(""), h.pose, IrReadings(8, 0), nullptr), InvalidArgument);
+  EXPECT_THROW(h.controller.start(0.0, {}, pattern(), Eigen::Vector2d(std::nan(""), 0.0)), InvalidArgument);
+  EXPECT_STREQ(toString(HomingPhase::kAwaitingSnapshot), "awaiting_snapshot");
+}
+
+}  // namespace
+}  // namespace vgn

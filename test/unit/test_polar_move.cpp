@@ -1,0 +1,231 @@
+#include "view_graph_nav/motion/polar_move.h"
+
+#include <cmath>
+#include <limits>
+
+#include <gtest/gtest.h>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/motion/diff_drive.h"
+#include "view_graph_nav/motion/wheel_odometry.h"
+#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/sim/simulation.h"
+
+namespace vgn {
+namespace {
+
+constexpr double kDt = 0.05;  // 20 Hz control
+const IrSectors kSectors(IrOptions::defaultKheperaLayout());
+const IrReadings kClear(8, 0);
+
+struct MoveRun {
+  Pose2 pose;
+  double t = 0.0;
+  int ticks = 0;
+  bool drove_forward_while_blocked = false;
+};
+
+// Ideal odometry: the commands are integrated exactly (a unicycle), and odometry = truth.
+// `ir_at(pose, progress)` gives the readings.
+template <typename IrAt>
+MoveRun execute(PolarMove* move, const Pose2& start, const PolarMotion& motion, IrAt ir_at, int max_ticks = 4000) {
+  MoveRun run;
+  run.pose = start;
+  move->start(0.0, start, motion);
+  for (; run.ticks < max_ticks && move->running(); ++run.ticks) {
+    run.t = run.ticks * kDt;
+    const IrReadings ir = ir_at(run.pose, move->progress_m());
+    const VelocityCommand c = move->update(run.t, run.pose, ir);
+    if (c.v_m_per_s > 0.0 && kSectors.obstacleAhead(ir, move->options().obstacle_threshold)) {
+      run.drove_forward_while_blocked = true;
+    }
+    run.pose = integrateArc(run.pose, {c.v_m_per_s * kDt, c.omega_rad_per_s * kDt});
+  }
+  return run;
+}
+
+auto clear = [](const Pose2&, double) { return kClear; };
+
+TEST(PolarMoveOptions, ValidateNamesTheField) {
+  PolarMoveOptions o;
+  EXPECT_NO_THROW(o.validate());
+  o.min_turn_speed_rad_per_s = o.max_turn_speed_rad_per_s * 2;
+  try {
+    o.validate();
+    FAIL();
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("min_turn_speed_rad_per_s"), std::string::npos);
+  }
+  o = PolarMoveOptions{};
+  o.distance_tolerance_m = 0.0;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  o = PolarMoveOptions{};
+  o.drive_speed_m_per_s = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(PolarMove(kSectors, o), InvalidArgument);
+}
+
+TEST(PolarMove, TurnsThenDrivesTheCommandedVector) {
+  PolarMove move(kSectors, {});
+  const double tol_heading = move.options().heading_tolerance_rad;
+  const double tol_distance = move.options().distance_tolerance_m;
+  const Pose2 start{0.3, -0.2, 0.4};
+  for (const PolarMotion& p : {PolarMotion{kPi / 2, 0.10}, PolarMotion{-2.5, 0.05}, PolarMotion{0.0, 0.2},
+                               PolarMotion{3.0, 0.0}, PolarMotion{0.01, 0.003}, PolarMotion{-kPi, 0.07}}) {
+    const MoveRun run = execute(&move, start, p, clear);
+    ASSERT_EQ(move.status(), PolarMoveStatus::kDone) << p.turn_rad << " " << p.distance_m;
+    const Pose2 goal = applyMotion(start, p);  // eq. 3
+    // Heading: within the turn tolerance plus what the carrot steering leaves.
+    EXPECT_NEAR(wrapAngle(run.pose.theta - goal.theta), 0.0, tol_heading + 0.01) << p.turn_rad;
+    // Distance along the line: the tolerance plus one tick of the slowest approach speed.
+    const Eigen::Vector2d u(std::cos(goal.theta), std::sin(goal.theta));
+    const Eigen::Vector2d d = run.pose.position() - start.position();
+    EXPECT_NEAR(d.dot(u), p.distance_m, tol_distance + move.options().min_drive_speed_m_per_s * kDt + 1e-9);
+    // Lateral: the turn tolerance times the distance.
+    EXPECT_LT(std::abs(u.x() * d.y() - u.y() * d.x()), tol_heading * p.distance_m + 1e-4);
+    EXPECT_EQ(move.update(run.t + kDt, run.pose, kClear).v_m_per_s, 0.0);  // finished: zero
+  }
+}
+
+TEST(PolarMove, TurnsTheShortWayInPlace) {
+  PolarMove move(kSectors, {});
+  const Pose2 start{0.0, 0.0, 3.0};
+  move.start(0.0, start, {1.5 * kPi, 0.05});  // = −π/2: turn clockwise
+  const VelocityCommand c = move.update(0.0, start, kClear);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kTurning);
+  EXPECT_EQ(c.v_m_per_s, 0.0);
+  EXPECT_LT(c.omega_rad_per_s, 0.0);
+  EXPECT_NEAR(move.target().theta, wrapAngle(3.0 - kPi / 2), 1e-12);
+}
+
+TEST(PolarMove, StopsEarlyOnAnObstacleAhead) {
+  PolarMove move(kSectors, {});
+  // The obstacle appears on the front-right sensor once 4 cm are driven.
+  // (The readings are taken before each update, from the previous tick's progress, so the robot may
+  // cover two ticks at cruising speed beyond 4 cm.)
+  auto ir_at = [](const Pose2&, double progress) {
+    IrReadings ir = kClear;
+    if (progress > 0.04) ir[3] = 400;
+    return ir;
+  };
+  const MoveRun run = execute(&move, {0.0, 0.0, 0.0}, {0.3, 0.10}, ir_at);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kBlocked);
+  EXPECT_GT(move.progress_m(), 0.04);
+  EXPECT_LT(move.progress_m(), 0.04 + 2 * move.options().drive_speed_m_per_s * kDt + 1e-9);
+  EXPECT_LT(move.remaining_m(), 0.06);
+  EXPECT_FALSE(run.drove_forward_while_blocked);
+  EXPECT_EQ(move.update(run.t + kDt, run.pose, kClear).v_m_per_s, 0.0);  // stays stopped
+  EXPECT_STREQ(toString(move.status()), "blocked");
+}
+
+TEST(PolarMove, ObstacleInFrontDoesNotStopTheTurnButTheDrive) {
+  PolarMove move(kSectors, {});
+  IrReadings ir = kClear;
+  ir[2] = 900;  // something right in front for the whole move
+  const MoveRun run = execute(&move, {0.0, 0.0, 0.0}, {1.0, 0.1}, [&](const Pose2&, double) { return ir; });
+  EXPECT_EQ(move.status(), PolarMoveStatus::kBlocked);
+  EXPECT_NEAR(run.pose.theta, 1.0, move.options().heading_tolerance_rad + 1e-9);  // turned
+  EXPECT_LT(move.progress_m(), 1e-9);                                              // never drove
+  EXPECT_FALSE(run.drove_forward_while_blocked);
+  // Side and rear sensors do not block.
+  PolarMove other(kSectors, {});
+  IrReadings side = kClear;
+  side[0] = side[5] = side[6] = 900;
+  execute(&other, {0.0, 0.0, 0.0}, {0.0, 0.05}, [&](const Pose2&, double) { return side; });
+  EXPECT_EQ(other.status(), PolarMoveStatus::kDone);
+}
+
+TEST(PolarMove, TimesOutWhenOdometryDoesNotMove) {
+  PolarMove move(kSectors, {});
+  const Pose2 stuck{0.0, 0.0, 0.0};
+  move.start(0.0, stuck, {0.0, 0.05});
+  const double timeout = move.timeout_s();
+  EXPECT_NEAR(timeout, 2.5 * (0.05 / 0.04) + 3.0, 1e-12);
+  int ticks = 0;
+  while (move.running() && ticks < 10000) move.update(++ticks * kDt, stuck, kClear);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kTimedOut);
+  EXPECT_NEAR(ticks * kDt, timeout, kDt + 1e-9);
+}
+
+TEST(PolarMove, StartTowardsAGoal) {
+  PolarMove move(kSectors, {});
+  const Pose2 start{1.0, 1.0, -0.5};
+  const Eigen::Vector2d goal(0.9, 1.15);
+  move.startTowards(0.0, start, goal);
+  EXPECT_NEAR(move.motion().distance_m, std::hypot(0.1, 0.15), 1e-12);
+  EXPECT_NEAR(move.target().x, goal.x(), 1e-12);
+  EXPECT_NEAR(move.target().y, goal.y(), 1e-12);
+  const MoveRun run = execute(&move, start, move.motion(), clear);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kDone);
+  EXPECT_LT((run.pose.position() - goal).norm(), 0.004);
+  // A goal at the start position: a zero move, done at once.
+  move.startTowards(0.0, start, start.position());
+  EXPECT_EQ(move.motion().distance_m, 0.0);
+  EXPECT_EQ(move.motion().turn_rad, 0.0);
+  move.update(0.0, start, kClear);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kDone);
+}
+
+TEST(PolarMove, CancelAndBadInput) {
+  PolarMove move(kSectors, {});
+  EXPECT_EQ(move.status(), PolarMoveStatus::kIdle);
+  EXPECT_EQ(move.update(0.0, {}, kClear).omega_rad_per_s, 0.0);
+  EXPECT_THROW(move.start(0.0, {}, {0.0, -0.1}), InvalidArgument);
+  EXPECT_THROW(move.start(0.0, {}, {std::nan(""), 0.1}), InvalidArgument);
+  EXPECT_THROW(move.start(0.0, {std::nan(""), 0.0, 0.0}, {0.0, 0.1}), InvalidArgument);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kIdle);
+  move.start(0.0, {}, {1.0, 0.1});
+  EXPECT_TRUE(move.running());
+  EXPECT_THROW(move.update(0.0, {}, IrReadings(5, 0)), InvalidArgument);
+  move.cancel();
+  EXPECT_FALSE(move.running());
+  EXPECT_EQ(move.update(0.05, {}, kClear).omega_rad_per_s, 0.0);
+}
+
+// The primitive on the simulated robot: Box2D physics with acceleration limits, quantised encoders,
+// wheel odometry at 50 Hz, control at 20 Hz. The encoders' random error is switched off (with it the
+// true heading after this move scatters by σ ≈ 2.6°: 1.1° from the turn, 2.4° from the 25 cm drive,
+// config/odometry.yaml), so that the true motion must match p.
+TEST(PolarMove, OnTheSimulatedRobot) {
+  RobotDescription robot = loadRobotDescription(std::string(VGN_SOURCE_DIR) + "/config/robot.yaml");
+  robot.encoders.random_variance_per_m = 0.0;
+  Arena arena;
+  arena.name = "empty";
+  arena.width_m = arena.height_m = 1.0;
+  arena.wall.reflectance = 0.9;
+  Simulation sim(arena, robot, SimulationOptions{});
+  const Pose2 start{-0.1, -0.1, 0.2};
+  std::string why;
+  ASSERT_TRUE(sim.setPose(start, &why)) << why;
+  WheelOdometry odometry(robot.drive, PathIntegratorOptions{});
+  PolarMove move(IrSectors(robot.ir.sensors), {});
+  const PolarMotion p{degToRad(-120.0), 0.25};
+  move.start(0.0, odometry.pose(), p);
+  IrReadings ir(8, 0);
+  SimulationStep out;
+  while (move.running() && sim.time_s() < 30.0) {
+    sim.step(&out);
+    if (out.encoders_due) {
+      ASSERT_TRUE(odometry.addTicks(out.ticks.left, out.ticks.right, 0.02, &why)) << why;
+    }
+    if (out.ir_due) ir = out.ir;
+    if (sim.steps() % 5 == 0) {
+      const VelocityCommand c = move.update(sim.time_s(), odometry.pose(), ir);
+      sim.setCommand(c.v_m_per_s, c.omega_rad_per_s);
+    }
+  }
+  for (int i = 0; i < 20; ++i) sim.step(&out);  // come to rest
+  ASSERT_EQ(move.status(), PolarMoveStatus::kDone);
+  const Pose2 goal = applyMotion(start, p);
+  // The controller reaches p on odometry within its tolerances ...
+  const Pose2 odometry_goal = applyMotion(Pose2{}, p);
+  EXPECT_LT((odometry.pose().position() - odometry_goal.position()).norm(), 0.003);
+  EXPECT_LT(std::abs(wrapAngle(odometry.pose().theta - odometry_goal.theta)), degToRad(1.0) + 0.01);
+  // ... and so does the robot: tick quantisation (1/12 mm) and the braking at the wheel acceleration
+  // limit (v²/2a ≈ 0.03 mm from the final approach speed) add well under a millimetre.
+  EXPECT_LT((sim.pose().position() - goal.position()).norm(), 0.004);
+  EXPECT_LT(std::abs(wrapAngle(sim.pose().theta - goal.theta)), degToRad(1.0) + 0.012);
+  EXPECT_LT(sim.time_s(), 2.5 * (std::abs(p.turn_rad) / 1.5 + p.distance_m / 0.04));
+}
+
+}  // namespace
+}  // namespace vgn
