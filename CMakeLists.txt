@@ -121,6 +121,8 @@ if(CATKIN_ENABLE_TESTING)
     atomic_file
     configuration_files
     diff_drive
+    embedding
+    embedding_costs
     figures
     geometry
     graph_mapper
@@ -130,13 +132,17 @@ if(CATKIN_ENABLE_TESTING)
     path_integrator
     pose_graph
     ray_caster
+    relaxation
     robot_sensors
     simulation
+    snapshot_ops
     spiral
+    synthetic_graph
     arena
     trajectory_io
     view_graph
     view_graph_io
+    warping
     wheel_odometry
     world)
   foreach(name ${VGN_UNIT_TESTS})
@@ -161,7 +167,7 @@ endif()
 option(VGN_BUILD_BENCHMARKS "Build the benchmarks under bench/" OFF)
 if(VGN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
-  foreach(name renderer simulation)
+  foreach(name graph renderer simulation warping)
     add_executable(bench_${name} bench/bench_${name}.cpp)
     target_link_libraries(bench_${name} view_graph_nav_core benchmark::benchmark)
     target_compile_definitions(bench_${name} PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,6 +12,8 @@ RESULTS_DIR ?= $(CURDIR)/results
 JOBS ?= 2
 RVIZ ?= 0
 SEED ?= 1
+# Real pose graphs for the graph benchmarks (read by path, never committed).
+POSEGRAPH_DIR ?= $(abspath $(CURDIR)/../shared/data/posegraph)
 
 export ROS_HOME := $(BUILD_DIR)/ros_home
 export ROS_LOG_DIR := $(BUILD_DIR)/ros_home/log
@@ -57,9 +59,11 @@ demo: build
 
 bench: setup
 	cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS) -DVGN_BUILD_BENCHMARKS=ON > /dev/null
-	cmake --build $(BUILD_DIR) --target bench_renderer bench_simulation -- -j$(JOBS)
+	cmake --build $(BUILD_DIR) --target bench_graph bench_renderer bench_simulation bench_warping -- -j$(JOBS)
 	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_renderer
 	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_simulation
+	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_warping
+	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_graph $(POSEGRAPH_DIR)
 	bash bench/measure_rtf.sh
 
 clean:

@@ -1,18 +1,20 @@
 // Embedding benchmarks (paper §3, notes §3–4).
 //
-// 1. RelaxNewMeasurement/<rows>x<cols>: local relaxation (eq. 19) time per new measurement on synthetic
-//    grid view graphs of 100, 1 000 and 10 000 nodes, each batch-solved to its optimum first. Every
-//    iteration adds one new noisy traversal i → j → k of the grid (a triplet and the heading change
-//    j → k) and relaxes from k; every 20 measurements the graph is reset to the optimum (untimed). Target: ≤ 2 ms per measurement, and the 10 000-node graph at most 2× the
-//    100-node one (the relaxation only touches the neighbourhood of the new measurement).
-// 2. PoseGraph/<file>/<method>: the real pose graphs intel.g2o and manhattan.g2o through the three
-//    methods — the SE(2) baseline (eq. 9), the triplet batch (eqs 10 + 18) and incremental local
-//    relaxation (nodes arriving in id order, each relaxed as it is added) — with χ² in g2o's convention
-//    (reference optima: intel 45.005, manhattan 3549.04; ring 11.163, whose ground truth also gives an
-//    RMS position error). The triplet batch runs twice: with the first-order variances of eqs 12/14
-//    and with the exact (second-order) variances (EmbeddingOptions::second_order_variance). The data folder is the first argument left
-//    after the benchmark flags, else the environment variable VGN_POSEGRAPH_DIR, else
-//    /work/shared/data/posegraph; a missing file skips that benchmark with an error message.
+// 1. RelaxNewMeasurement/<rows>/<cols>: local relaxation (eq. 19) time per new measurement on
+//    synthetic grid view graphs of 100, 1 000 and 10 000 nodes, each batch-solved to its optimum first.
+//    Every iteration adds one new noisy traversal i → j → k of the grid (a triplet and the heading
+//    change j → k) and relaxes from k; every 20 measurements the graph is reset to the optimum
+//    (untimed). Target: ≤ 2 ms per measurement, and the 10 000-node graph at most 2× the 100-node one
+//    (the relaxation only touches the neighbourhood of the new measurement).
+// 2. PoseGraph/<file>/<method>: the real pose graphs intel.g2o, manhattan.g2o and ring.g2o through
+//    the three methods — the SE(2) baseline (eq. 9), the triplet batch (eqs 10 + 18) and incremental
+//    local relaxation (nodes arriving in id order, each relaxed as it is added) — with χ² in g2o's
+//    convention (reference optima: intel 45.005, manhattan 3549.04, ring 11.163; ring's ground truth
+//    also gives an RMS position error). The triplet batch runs twice: with the first-order variances
+//    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance).
+//    The data folder is the first argument left after the benchmark flags, else the environment
+//    variable VGN_POSEGRAPH_DIR, else /work/shared/data/posegraph; a missing file skips that
+//    benchmark with an error message.
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -92,9 +94,10 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
     HeadingMeasurement h;
     h.from = j;
     h.to = k;
-    h.variance_rad2 = st2 * (truth[static_cast<std::size_t>(k)].position() - truth[static_cast<std::size_t>(j)].position()).norm();
-    h.delta_rad = wrapAngle(truth[static_cast<std::size_t>(k)].theta - truth[static_cast<std::size_t>(j)].theta +
-                            f.rng.gaussian(std::sqrt(h.variance_rad2)));
+    const Pose2& pj = truth[static_cast<std::size_t>(j)];
+    const Pose2& pk = truth[static_cast<std::size_t>(k)];
+    h.variance_rad2 = st2 * (pk.position() - pj.position()).norm();
+    h.delta_rad = wrapAngle(pk.theta - pj.theta + f.rng.gaussian(std::sqrt(h.variance_rad2)));
     f.graph.addTriplet(m);
     f.graph.addHeading(h);
     const RelaxationReport r = relaxLocally(&f.graph, k);
@@ -102,8 +105,10 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
     capped += r.capped ? 1 : 0;
   }
   state.counters["nodes"] = f.graph.nodeCount();
-  state.counters["updates_per_meas"] = benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kAvgIterations);
-  state.counters["capped_frac"] = benchmark::Counter(static_cast<double>(capped), benchmark::Counter::kAvgIterations);
+  state.counters["updates_per_meas"] =
+      benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kAvgIterations);
+  state.counters["capped_frac"] =
+      benchmark::Counter(static_cast<double>(capped), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_RelaxNewMeasurement)
     ->Args({10, 10})
@@ -129,8 +134,8 @@ std::string& dataDir() {
 ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, double* time_s, long* updates,
                              long* capped) {
   const int n = full.nodeCount();
-  std::vector<std::vector<int>> relations_at(static_cast<std::size_t>(n)), triplets_at(static_cast<std::size_t>(n)),
-      headings_at(static_cast<std::size_t>(n));
+  const std::size_t size = static_cast<std::size_t>(n);
+  std::vector<std::vector<int>> relations_at(size), triplets_at(size), headings_at(size);
   for (std::size_t r = 0; r < full.poseRelations().size(); ++r) {
     const PoseRelation& p = full.poseRelations()[r];
     relations_at[static_cast<std::size_t>(std::max(p.from, p.to))].push_back(static_cast<int>(r));
@@ -154,9 +159,10 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, doubl
       if (p.from == v - 1 && p.to == v) start = compose(g.node(v - 1).pose, p.delta);
     }
     g.addNode(Snapshot{}, start);
-    for (int r : relations_at[static_cast<std::size_t>(v)]) g.addPoseRelation(full.poseRelations()[static_cast<std::size_t>(r)]);
-    for (int t : triplets_at[static_cast<std::size_t>(v)]) g.addTriplet(full.triplets()[static_cast<std::size_t>(t)]);
-    for (int h : headings_at[static_cast<std::size_t>(v)]) g.addHeading(full.headings()[static_cast<std::size_t>(h)]);
+    const std::size_t sv = static_cast<std::size_t>(v);
+    for (int r : relations_at[sv]) g.addPoseRelation(full.poseRelations()[static_cast<std::size_t>(r)]);
+    for (int t : triplets_at[sv]) g.addTriplet(full.triplets()[static_cast<std::size_t>(t)]);
+    for (int h : headings_at[sv]) g.addHeading(full.headings()[static_cast<std::size_t>(h)]);
     const RelaxationReport r = relaxLocally(&g, v);
     *time_s += r.time_s;
     *updates += r.node_updates;
@@ -185,11 +191,14 @@ double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& 
   }
   const Eigen::Matrix2d r = rotation(std::atan2(s, c));
   double sum = 0.0;
-  for (std::size_t v = 0; v < n; ++v) sum += (r * (estimate[v].position() - ce) + ct - truth[v].position()).squaredNorm();
+  for (std::size_t v = 0; v < n; ++v) {
+    sum += (r * (estimate[v].position() - ce) + ct - truth[v].position()).squaredNorm();
+  }
   return std::sqrt(sum / static_cast<double>(n));
 }
 
-void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::string& truth_file, Method method) {
+void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::string& truth_file,
+                  Method method) {
   PoseGraph2D pg, truth;
   try {
     pg = readPoseGraph(dataDir() + "/" + file);
@@ -259,11 +268,12 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
 }
 
 void registerPoseGraphBenchmarks() {
-  const std::pair<const char*, Method> methods[] = {{"se2_batch", Method::kSe2},
-                                                   {"triplet_batch", Method::kTripletBatch},
-                                                   {"triplet_batch_2nd_order_var", Method::kTripletBatchSecondOrder},
-                                                   {"relaxation", Method::kRelaxation},
-                                                   {"relaxation+triplet_batch", Method::kRelaxationThenBatch}};
+  const std::pair<const char*, Method> methods[] = {
+      {"se2_batch", Method::kSe2},
+      {"triplet_batch", Method::kTripletBatch},
+      {"triplet_batch_2nd_order_var", Method::kTripletBatchSecondOrder},
+      {"relaxation", Method::kRelaxation},
+      {"relaxation+triplet_batch", Method::kRelaxationThenBatch}};
   const std::pair<const char*, const char*> files[] = {
       {"intel.g2o", ""}, {"manhattan.g2o", ""}, {"ring.g2o", "ring_ground_truth.g2o"}};
   for (const auto& [file, truth_file] : files) {

@@ -29,8 +29,8 @@ std::string num(double v) {
 
 void requirePositive(const char* field, double value) {
   if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("CatchmentOptions: ") + field + ": expected a positive finite number, got " +
-                          num(value));
+    throw InvalidArgument(std::string("CatchmentOptions: ") + field +
+                          ": expected a positive finite number, got " + num(value));
   }
 }
 
@@ -87,7 +87,8 @@ void CatchmentOptions::validate() const {
   requireNonNegative("grid_radius_m", grid_radius_m);
   requireNonNegative("start_clearance_m", start_clearance_m);
   requirePositive("success_radius_m", success_radius_m);
-  if (!std::isfinite(homing_range_threshold) || homing_range_threshold < -1.0 || homing_range_threshold > 1.0) {
+  if (!std::isfinite(homing_range_threshold) || homing_range_threshold < -1.0 ||
+      homing_range_threshold > 1.0) {
     throw InvalidArgument("CatchmentOptions: homing_range_threshold: expected an NCC in [-1, 1], got " +
                           num(homing_range_threshold));
   }
@@ -96,8 +97,9 @@ void CatchmentOptions::validate() const {
   requireNonNegative("uncertainty_radius_m", uncertainty_radius_m);
   requirePositive("liv_step_m", liv_step_m);
   if (distance_bin_edges_m.size() == 1) {
-    throw InvalidArgument("CatchmentOptions: distance_bin_edges_m: expected none (the default) or at least two "
-                          "edges, got one");
+    throw InvalidArgument(
+        "CatchmentOptions: distance_bin_edges_m: expected none (the default) or at least two "
+        "edges, got one");
   }
   for (std::size_t i = 0; i < distance_bin_edges_m.size(); ++i) {
     const double e = distance_bin_edges_m[i];
@@ -108,8 +110,8 @@ void CatchmentOptions::validate() const {
   }
 }
 
-CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& robot, const CatchmentOptions& options,
-                                 std::uint64_t seed) {
+CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& robot,
+                                 const CatchmentOptions& options, std::uint64_t seed) {
   const auto wall_start = std::chrono::steady_clock::now();
   options.validate();
   const double body = robot.drive.body_radius_m;
@@ -130,7 +132,8 @@ CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& rob
 
   // Trials from the start grid (eq. 2) and d_corr at each start (eq. 5). Every cell draws its heading
   // and seeds, free or not, so that the streams do not depend on which cells are skipped.
-  for (const Eigen::Vector2d& p : latticeDisc(options.place.position(), options.grid_spacing_m, options.grid_radius_m)) {
+  for (const Eigen::Vector2d& p :
+       latticeDisc(options.place.position(), options.grid_spacing_m, options.grid_radius_m)) {
     const double heading = rng.uniform(-kPi, kPi);
     const std::uint64_t view_seed = rng.childSeed();
     const std::uint64_t trial_seed = rng.childSeed();
@@ -157,7 +160,8 @@ CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& rob
       const double heading = rng.uniform(-kPi, kPi);
       const std::uint64_t view_seed = rng.childSeed();
       if (std::max(std::abs(d.x()), std::abs(d.y())) > half + 1e-9 || !poseFree(arena, p, body)) continue;
-      r.homing_range_grid.push_back({p, dCorr(r.snapshot, runner.recordSnapshot({p.x(), p.y(), heading}, view_seed))});
+      r.homing_range_grid.push_back(
+          {p, dCorr(r.snapshot, runner.recordSnapshot({p.x(), p.y(), heading}, view_seed))});
     }
   }
 
@@ -167,11 +171,13 @@ CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& rob
     const double heading = rng.uniform(-kPi, kPi);
     const std::uint64_t view_seed = rng.childSeed();
     if (!poseFree(arena, p, body)) continue;
-    const HomingEstimate e = runner.homing()->estimate(r.snapshot, runner.recordSnapshot({p.x(), p.y(), heading}, view_seed));
+    const HomingEstimate e =
+        runner.homing()->estimate(r.snapshot, runner.recordSnapshot({p.x(), p.y(), heading}, view_seed));
     r.uncertainty_grid.push_back({p, e.distance_ratio});
     if (e.distance_ratio <= rho_zero) {
       ++r.uncertainty_count;
-      r.uncertainty_max_distance_m = std::max(r.uncertainty_max_distance_m, (p - options.place.position()).norm());
+      r.uncertainty_max_distance_m =
+          std::max(r.uncertainty_max_distance_m, (p - options.place.position()).norm());
     }
   }
   const double u_cell = options.uncertainty_spacing_m * options.uncertainty_spacing_m;
@@ -181,14 +187,15 @@ CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& rob
   // liv (eq. 7) at the place, noise-free, same heading.
   const double h = options.liv_step_m;
   const Pose2& q = options.place;
-  r.liv = localImageVariation(runner.renderClean({q.x + h, q.y, q.theta}), runner.renderClean({q.x - h, q.y, q.theta}),
-                              runner.renderClean({q.x, q.y + h, q.theta}), runner.renderClean({q.x, q.y - h, q.theta}), h);
+  r.liv = localImageVariation(
+      runner.renderClean({q.x + h, q.y, q.theta}), runner.renderClean({q.x - h, q.y, q.theta}),
+      runner.renderClean({q.x, q.y + h, q.theta}), runner.renderClean({q.x, q.y - h, q.theta}), h);
 
   // Statistics.
   std::vector<double> edges = options.distance_bin_edges_m;
   if (edges.empty()) {
     const int count = std::max(1, static_cast<int>(std::ceil(options.grid_radius_m / 0.1 - 1e-9)));
-    for (int i = 0; i <= count; ++i) edges.push_back(0.1 * i);
+    for (int i = 0; i <= count; ++i) edges.push_back(static_cast<double>(i) / 10.0);
   }
   for (std::size_t i = 0; i + 1 < edges.size(); ++i) r.bins.push_back({edges[i], edges[i + 1], 0, 0});
   std::vector<double> errors;
@@ -216,9 +223,11 @@ CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& rob
     }
   }
   r.catchment_area_m2 = r.catchment_count * options.grid_spacing_m * options.grid_spacing_m;
-  r.share_of_h_in_c = r.homing_range_count > 0 ? static_cast<double>(r.homing_range_in_catchment) / r.homing_range_count
-                                               : 0.0;
-  r.success_rate = r.starts.empty() ? 0.0 : static_cast<double>(r.successes) / static_cast<double>(r.starts.size());
+  r.share_of_h_in_c = r.homing_range_count > 0
+                          ? static_cast<double>(r.homing_range_in_catchment) / r.homing_range_count
+                          : 0.0;
+  r.success_rate =
+      r.starts.empty() ? 0.0 : static_cast<double>(r.successes) / static_cast<double>(r.starts.size());
   r.final_error_median_m = median(errors);
   r.final_error_worst_m = errors.empty() ? 0.0 : *std::max_element(errors.begin(), errors.end());
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -244,8 +253,10 @@ cv::Mat drawCatchmentMap(const CatchmentResult& r) {
   // Trial paths (thin, light), by outcome.
   bool path_labelled = false;
   for (const CatchmentStart& s : r.starts) {
-    FigurePolyline path{{}, s.in_catchment ? cv::Scalar(170, 215, 170) : cv::Scalar(170, 170, 225),
-                        path_labelled ? "" : "trial paths", 1};
+    FigurePolyline path{{},
+                        s.in_catchment ? cv::Scalar(170, 215, 170) : cv::Scalar(170, 170, 225),
+                        path_labelled ? "" : "trial paths",
+                        1};
     path_labelled = true;
     for (const StampedPose& p : s.trial.path) path.points_m.push_back(p.pose.position());
     lines.push_back(std::move(path));
@@ -268,15 +279,19 @@ cv::Mat drawCatchmentMap(const CatchmentResult& r) {
       for (int k = 0; k < 4; ++k) {
         const auto it = member.find({cell.first + di[k], cell.second + dj[k]});
         if (it != member.end() && it->second) continue;
-        const Eigen::Vector2d c = place + g * Eigen::Vector2d(cell.first + 0.5 * di[k], cell.second + 0.5 * dj[k]);
+        const Eigen::Vector2d c =
+            place + g * Eigen::Vector2d(cell.first + 0.5 * di[k], cell.second + 0.5 * dj[k]);
         const Eigen::Vector2d along = 0.5 * g * Eigen::Vector2d(dj[k], di[k]);
-        lines.push_back({{c - along, c + along}, cv::Scalar(200, 0, 200),
-                         labelled ? "" : "H: d_corr > " + fixed(o.homing_range_threshold, 2), 2});
+        lines.push_back({{c - along, c + along},
+                         cv::Scalar(200, 0, 200),
+                         labelled ? "" : "H: d_corr > " + fixed(o.homing_range_threshold, 2),
+                         2});
         labelled = true;
       }
     }
   }
-  circle(o.success_radius_m, cv::Scalar(0, 140, 0), "eps of eq. 2, " + fixed(100 * o.success_radius_m, 0) + " cm", 1);
+  circle(o.success_radius_m, cv::Scalar(0, 140, 0),
+         "eps of eq. 2, " + fixed(100 * o.success_radius_m, 0) + " cm", 1);
   if (r.uncertainty_radius_m > 0.0) {
     circle(r.uncertainty_radius_m, cv::Scalar(200, 160, 0), "U, disc of equal area", 2);
   }
@@ -296,9 +311,10 @@ cv::Mat drawCatchmentMap(const CatchmentResult& r) {
   markers.push_back({{place}, cv::Scalar(220, 120, 0), "snapshot place", 6});
 
   char title[200];
-  std::snprintf(title, sizeof(title), "%s, place (%.2f, %.2f): C %.0f cm2, H in C %.0f %%, U radius %.1f cm, liv %.3g",
-                arena.name.c_str(), place.x(), place.y(), 1e4 * r.catchment_area_m2, 100.0 * r.share_of_h_in_c,
-                100.0 * r.uncertainty_radius_m, r.liv);
+  std::snprintf(title, sizeof(title),
+                "%s, place (%.2f, %.2f): C %.0f cm2, H in C %.0f %%, U radius %.1f cm, liv %.3g",
+                arena.name.c_str(), place.x(), place.y(), 1e4 * r.catchment_area_m2,
+                100.0 * r.share_of_h_in_c, 100.0 * r.uncertainty_radius_m, r.liv);
   const double ppm = std::min(300.0, 1200.0 / std::max(arena.width_m, arena.height_m));
   return drawArenaFigure(arena, lines, markers, title, ppm);
 }
@@ -308,18 +324,20 @@ void writeCatchmentResults(const CatchmentResult& r, const std::string& folder) 
   writePng(folder + "/catchment.png", drawCatchmentMap(r));
 
   std::string csv =
-      "start_x_m,start_y_m,start_theta_rad,distance_m,d_corr,in_homing_range,success,reason,timed_out,iterations,"
+      "start_x_m,start_y_m,start_theta_rad,distance_m,d_corr,in_homing_range,success,reason,timed_out,"
+      "iterations,"
       "avoidance_episodes,duration_s,final_x_m,final_y_m,final_theta_rad,final_error_m,in_catchment,"
       "heading_offset_rad,final_heading_error_rad,last_similarity\n";
   char line[512];
   for (const CatchmentStart& s : r.starts) {
     const HomingTrialResult& t = s.trial;
     std::snprintf(line, sizeof(line),
-                  "%.4f,%.4f,%.5f,%.4f,%.5f,%d,%d,%s,%d,%d,%d,%.2f,%.5f,%.5f,%.5f,%.5f,%d,%.5f,%.5f,%.5f\n", s.start.x,
-                  s.start.y, s.start.theta, s.distance_m, s.d_corr, s.in_homing_range ? 1 : 0, t.success ? 1 : 0,
-                  t.success ? "none" : toString(t.reason), t.timed_out ? 1 : 0, t.iterations, t.avoidance_episodes,
-                  t.duration_s, t.final_pose.x, t.final_pose.y, t.final_pose.theta, t.final_error_m,
-                  s.in_catchment ? 1 : 0, t.heading_offset_rad, t.final_heading_error_rad, t.last_similarity);
+                  "%.4f,%.4f,%.5f,%.4f,%.5f,%d,%d,%s,%d,%d,%d,%.2f,%.5f,%.5f,%.5f,%.5f,%d,%.5f,%.5f,%.5f\n",
+                  s.start.x, s.start.y, s.start.theta, s.distance_m, s.d_corr, s.in_homing_range ? 1 : 0,
+                  t.success ? 1 : 0, t.success ? "none" : toString(t.reason), t.timed_out ? 1 : 0,
+                  t.iterations, t.avoidance_episodes, t.duration_s, t.final_pose.x, t.final_pose.y,
+                  t.final_pose.theta, t.final_error_m, s.in_catchment ? 1 : 0, t.heading_offset_rad,
+                  t.final_heading_error_rad, t.last_similarity);
     csv += line;
   }
   writeFileAtomically(folder + "/starts.csv", csv);
@@ -339,12 +357,13 @@ void writeCatchmentResults(const CatchmentResult& r, const std::string& folder) 
 
   const CatchmentOptions& o = r.options;
   YAML::Emitter out;
+  out.SetDoublePrecision(9);
   out << YAML::BeginMap;
   out << YAML::Key << "arena" << YAML::Value << r.arena.name;
   out << YAML::Key << "seed" << YAML::Value << r.seed;
-  out << YAML::Key << "place" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "x_m" << YAML::Value
-      << o.place.x << YAML::Key << "y_m" << YAML::Value << o.place.y << YAML::Key << "theta_rad" << YAML::Value
-      << o.place.theta << YAML::EndMap;
+  out << YAML::Key << "place" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "x_m"
+      << YAML::Value << o.place.x << YAML::Key << "y_m" << YAML::Value << o.place.y << YAML::Key
+      << "theta_rad" << YAML::Value << o.place.theta << YAML::EndMap;
   out << YAML::Key << "method" << YAML::Value << o.trial.method;
   out << YAML::Key << "grid_spacing_m" << YAML::Value << o.grid_spacing_m;
   out << YAML::Key << "grid_radius_m" << YAML::Value << o.grid_radius_m;
@@ -368,14 +387,15 @@ void writeCatchmentResults(const CatchmentResult& r, const std::string& folder) 
   out << YAML::Key << "final_error_worst_cm" << YAML::Value << 100.0 * r.final_error_worst_m;
   out << YAML::Key << "success_rate_by_distance" << YAML::Value << YAML::BeginSeq;
   for (const DistanceBin& b : r.bins) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "from_cm" << YAML::Value << 100.0 * b.from_m << YAML::Key
-        << "to_cm" << YAML::Value << 100.0 * b.to_m << YAML::Key << "trials" << YAML::Value << b.trials << YAML::Key
-        << "in_catchment" << YAML::Value << b.in_catchment << YAML::Key << "rate" << YAML::Value << b.rate()
-        << YAML::EndMap;
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "from_cm" << YAML::Value << 100.0 * b.from_m
+        << YAML::Key << "to_cm" << YAML::Value << 100.0 * b.to_m << YAML::Key << "trials" << YAML::Value
+        << b.trials << YAML::Key << "in_catchment" << YAML::Value << b.in_catchment << YAML::Key << "rate"
+        << YAML::Value << b.rate() << YAML::EndMap;
   }
   out << YAML::EndSeq;
   out << YAML::Key << "wall_time_s" << YAML::Value << r.wall_time_s;
-  out << YAML::Key << "files" << YAML::Value << YAML::Flow << YAML::BeginSeq << "catchment.png" << "starts.csv"
+  out << YAML::Key << "files" << YAML::Value << YAML::Flow << YAML::BeginSeq << "catchment.png"
+      << "starts.csv"
       << "homing_range.csv" << "uncertainty.csv" << YAML::EndSeq;
   out << YAML::EndMap;
   writeFileAtomically(folder + "/summary.yaml", std::string(out.c_str()) + "\n");
@@ -383,8 +403,10 @@ void writeCatchmentResults(const CatchmentResult& r, const std::string& folder) 
 
 std::vector<Pose2> randomFreePlaces(const Arena& arena, int count, double clearance_m, std::uint64_t seed,
                                     double robot_radius_m) {
-  if (count < 0) throw InvalidArgument("randomFreePlaces: count: expected >= 0, got " + std::to_string(count));
-  if (!std::isfinite(clearance_m) || clearance_m < 0.0 || !std::isfinite(robot_radius_m) || robot_radius_m <= 0.0) {
+  if (count < 0)
+    throw InvalidArgument("randomFreePlaces: count: expected >= 0, got " + std::to_string(count));
+  if (!std::isfinite(clearance_m) || clearance_m < 0.0 || !std::isfinite(robot_radius_m) ||
+      robot_radius_m <= 0.0) {
     throw InvalidArgument("randomFreePlaces: expected a non-negative clearance and a positive robot radius");
   }
   Random rng(seed);
@@ -406,8 +428,8 @@ std::vector<Pose2> randomFreePlaces(const Arena& arena, int count, double cleara
 namespace {
 
 std::vector<std::string> tableHeader(const std::vector<CatchmentResult>& results) {
-  std::vector<std::string> h = {"place", "x_m", "y_m", "starts", "C_area_cm2", "H_share_in_C", "U_radius_cm",
-                                "U_max_cm", "success_rate"};
+  std::vector<std::string> h = {"place",        "x_m",         "y_m",      "starts",      "C_area_cm2",
+                                "H_share_in_C", "U_radius_cm", "U_max_cm", "success_rate"};
   if (!results.empty()) {
     for (const DistanceBin& b : results.front().bins) h.push_back("C_rate_" + binLabel(b));
   }

@@ -20,8 +20,8 @@ std::string num(double v) {
 
 void requirePositive(const char* field, double value) {
   if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("HomingTrialOptions: ") + field + ": expected a positive finite number, got " +
-                          num(value));
+    throw InvalidArgument(std::string("HomingTrialOptions: ") + field +
+                          ": expected a positive finite number, got " + num(value));
   }
 }
 
@@ -38,12 +38,14 @@ void HomingTrialOptions::validate() const {
   requirePositive("control_rate_hz", control_rate_hz);
   requirePositive("snapshot_rate_hz", snapshot_rate_hz);
   if (control_rate_hz * simulation.step_s > 1.0 + 1e-9) {
-    throw InvalidArgument("HomingTrialOptions: control_rate_hz: expected at most 1 / simulation.step_s, got " +
-                          num(control_rate_hz));
+    throw InvalidArgument(
+        "HomingTrialOptions: control_rate_hz: expected at most 1 / simulation.step_s, got " +
+        num(control_rate_hz));
   }
   if (snapshot_rate_hz * simulation.step_s > 1.0 + 1e-9) {
-    throw InvalidArgument("HomingTrialOptions: snapshot_rate_hz: expected at most 1 / simulation.step_s, got " +
-                          num(snapshot_rate_hz));
+    throw InvalidArgument(
+        "HomingTrialOptions: snapshot_rate_hz: expected at most 1 / simulation.step_s, got " +
+        num(snapshot_rate_hz));
   }
   requirePositive("max_duration_s", max_duration_s);
   if (!std::isfinite(path_sample_s) || path_sample_s < 0.0) {
@@ -117,7 +119,8 @@ HomingTrialResult HomingTrialRunner::run(const HomingTarget& target, const Pose2
       ++result.snapshots_rendered;
     }
     if (n % control_every == 0) {
-      const VelocityCommand command = controller.update(t, odometry.pose(), ir, has_snapshot ? &latest : nullptr);
+      const VelocityCommand command =
+          controller.update(t, odometry.pose(), ir, has_snapshot ? &latest : nullptr);
       sim.setCommand(command.v_m_per_s, command.omega_rad_per_s);
     }
     if (path_every > 0 && n % path_every == 0) result.path.push_back({t, sim.pose()});
@@ -131,8 +134,9 @@ HomingTrialResult HomingTrialRunner::run(const HomingTarget& target, const Pose2
   if (result.timed_out) controller.cancel(sim.time_s());
   result.success = status.state == HomingState::kSucceeded;
   result.reason = status.reason;
-  result.message = result.timed_out ? "trial ended by max_duration_s after " + num(options_.max_duration_s) + " s"
-                                    : status.message;
+  result.message = result.timed_out
+                       ? "trial ended by max_duration_s after " + num(options_.max_duration_s) + " s"
+                       : status.message;
   result.iterations = status.iterations;
   result.avoidance_episodes = status.avoidance_episodes;
   result.duration_s = sim.time_s();

@@ -2,8 +2,6 @@
 // problems, as the paper separates them) and the SE(2) baseline of eq. 9, in Ceres with
 // SPARSE_NORMAL_CHOLESKY.
 #include <chrono>
-#include <map>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -94,8 +92,8 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
     ceres::Problem problem;
     bool has_node0 = false;
     for (const HeadingMeasurement& m : graph->headings()) {
-      problem.AddResidualBlock(newHeadingCostFunction(m, options), nullptr, &phi[static_cast<std::size_t>(m.from)],
-                               &phi[static_cast<std::size_t>(m.to)]);
+      problem.AddResidualBlock(newHeadingCostFunction(m, options), nullptr,
+                               &phi[static_cast<std::size_t>(m.from)], &phi[static_cast<std::size_t>(m.to)]);
       has_node0 = has_node0 || m.from == 0 || m.to == 0;
     }
     if (has_node0) problem.SetParameterBlockConstant(&phi[0]);

@@ -23,7 +23,8 @@ TripletObservables tripletObservables(const TripletMeasurement& m, const Embeddi
   o.cross = a.x() * b.y() - a.y() * b.x();
   // First-order variances (notes §3) over the 4×4 joint covariance of (x_j, y_j, x_k, y_k), including
   // the cross-covariance C_jk; with C_jk = 0 they reduce to eqs 12 (σ_{x_j y_j}, typo fixed) and 14.
-  //   ∇_j s = 2x_j − x_i − x_k, ∇_k s = x_i − x_j;  ∇_j d = (y_i − y_k, x_k − x_i), ∇_k d = (y_j − y_i, x_i − x_j)
+  //   ∇_j s = 2x_j − x_i − x_k, ∇_k s = x_i − x_j;
+  //   ∇_j d = (y_i − y_k, x_k − x_i), ∇_k d = (y_j − y_i, x_i − x_j), all at x_i = 0.
   const double xj = m.x_j.x(), yj = m.x_j.y(), xk = m.x_k.x(), yk = m.x_k.y();
   const Eigen::Vector4d grad_s(2.0 * xj - xk, 2.0 * yj - yk, -xj, -yj);
   const Eigen::Vector4d grad_d(-yk, xk, yj, -xj);
@@ -143,7 +144,8 @@ ceres::CostFunction* newTripletCostFunction(const TripletMeasurement& m, const E
     return new ceres::AutoDiffCostFunction<GoAndReturnCost, 2, 2, 2>(
         new GoAndReturnCost(makeGoAndReturnCost(m, options)));
   }
-  return new ceres::AutoDiffCostFunction<TripletCost, 2, 2, 2, 2>(new TripletCost(makeTripletCost(m, options)));
+  return new ceres::AutoDiffCostFunction<TripletCost, 2, 2, 2, 2>(
+      new TripletCost(makeTripletCost(m, options)));
 }
 
 ceres::CostFunction* newHeadingCostFunction(const HeadingMeasurement& m, const EmbeddingOptions& options) {

@@ -27,13 +27,15 @@ Eigen::VectorXd sampleGaussian(const Eigen::MatrixXd& covariance, Random* rng) {
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(0.5 * (covariance + covariance.transpose()));
   if (ldlt.info() != Eigen::Success) throw InvalidArgument("sampleGaussian: covariance is not PSD");
   Eigen::VectorXd z(covariance.rows());
-  for (Eigen::Index r = 0; r < z.size(); ++r) z[r] = rng->gaussian(std::sqrt(std::max(ldlt.vectorD()[r], 0.0)));
+  for (Eigen::Index r = 0; r < z.size(); ++r) {
+    z[r] = rng->gaussian(std::sqrt(std::max(ldlt.vectorD()[r], 0.0)));
+  }
   const Eigen::VectorXd lz = ldlt.matrixL() * z;
   return ldlt.transpositionsP().transpose() * lz;
 }
 
-TripletMeasurement modelTriplet(const Pose2& pose_i, const Pose2& pose_j, const Pose2& pose_k, NodeId i, NodeId j,
-                                NodeId k, const GridGraphOptions& options) {
+TripletMeasurement modelTriplet(const Pose2& pose_i, const Pose2& pose_j, const Pose2& pose_k, NodeId i,
+                                NodeId j, NodeId k, const GridGraphOptions& options) {
   TripletMeasurement m;
   m.i = i;
   m.j = j;
@@ -129,10 +131,9 @@ SyntheticViewGraph makeGridViewGraph(const GridGraphOptions& options) {
     Eigen::Matrix2d frame;
     frame << u, perpendicular(u);
     rel.covariance.setZero();
-    rel.covariance.topLeftCorner<2, 2>() =
-        frame * Eigen::Vector2d(std::pow(options.along_sigma_per_m * d, 2), std::pow(options.cross_sigma_per_m * d, 2))
-                    .asDiagonal() *
-        frame.transpose();
+    const Eigen::Vector2d along_cross(std::pow(options.along_sigma_per_m * d, 2),
+                                      std::pow(options.cross_sigma_per_m * d, 2));
+    rel.covariance.topLeftCorner<2, 2>() = frame * along_cross.asDiagonal() * frame.transpose();
     rel.covariance(2, 2) = st2 * d;
     rel.delta = delta;
     if (options.noise) {

@@ -19,7 +19,8 @@ std::string num(double v) {
 }
 
 [[noreturn]] void refuse(const char* field, const std::string& expected, const std::string& got) {
-  throw InvalidArgument(std::string("CombinedHomingOptions: ") + field + ": expected " + expected + ", got " + got);
+  throw InvalidArgument(std::string("CombinedHomingOptions: ") + field + ": expected " + expected + ", got " +
+                        got);
 }
 
 bool finitePose(const Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
@@ -77,11 +78,13 @@ void CombinedHomingOptions::validate() const {
   if (!std::isfinite(landmark_distance_m) || landmark_distance_m <= 0.0) {
     refuse("landmark_distance_m", "a positive finite number", num(landmark_distance_m));
   }
-  if (!std::isfinite(step_gain) || step_gain <= 0.0) refuse("step_gain", "a positive finite number", num(step_gain));
+  if (!std::isfinite(step_gain) || step_gain <= 0.0)
+    refuse("step_gain", "a positive finite number", num(step_gain));
   if (!std::isfinite(max_step_m) || max_step_m <= 0.0) {
     refuse("max_step_m", "a positive finite number", num(max_step_m));
   }
-  if (!std::isfinite(success_distance_ratio) || success_distance_ratio < 0.0 || success_distance_ratio >= 1.0) {
+  if (!std::isfinite(success_distance_ratio) || success_distance_ratio < 0.0 ||
+      success_distance_ratio >= 1.0) {
     refuse("success_distance_ratio", "a number in [0, 1)", num(success_distance_ratio));
   }
   if (success_iterations < 1) refuse("success_iterations", "at least 1", std::to_string(success_iterations));
@@ -92,7 +95,8 @@ void CombinedHomingOptions::validate() const {
   if (max_avoidance_episodes < 1) {
     refuse("max_avoidance_episodes", "at least 1", std::to_string(max_avoidance_episodes));
   }
-  if (!std::isfinite(settle_s) || settle_s < 0.0) refuse("settle_s", "a non-negative finite number", num(settle_s));
+  if (!std::isfinite(settle_s) || settle_s < 0.0)
+    refuse("settle_s", "a non-negative finite number", num(settle_s));
   if (!std::isfinite(snapshot_timeout_s) || snapshot_timeout_s <= 0.0) {
     refuse("snapshot_timeout_s", "a positive finite number", num(snapshot_timeout_s));
   }
@@ -114,8 +118,8 @@ BodyIncrement arcIncrementBetween(const Pose2& from, const Pose2& to) {
 }
 
 CombinedHoming::CombinedHoming(const std::vector<IrSensorPlacement>& sensors,
-                               std::shared_ptr<const SnapshotHoming> homing, const CombinedHomingOptions& options,
-                               std::uint64_t seed)
+                               std::shared_ptr<const SnapshotHoming> homing,
+                               const CombinedHomingOptions& options, std::uint64_t seed)
     : options_((options.validate(), options)),
       homing_(std::move(homing)),
       avoidance_(sensors, options.avoidance, seed),
@@ -159,7 +163,8 @@ void CombinedHoming::startWithVector(double t_s, const Pose2& odom_pose, const S
   if (!std::isfinite(metric_vector.turn_rad) || !std::isfinite(metric_vector.distance_m)) {
     throw InvalidArgument("CombinedHoming::startWithVector: expected a finite metric vector");
   }
-  if (!finitePose(odom_pose)) throw InvalidArgument("CombinedHoming::startWithVector: expected a finite pose");
+  if (!finitePose(odom_pose))
+    throw InvalidArgument("CombinedHoming::startWithVector: expected a finite pose");
   start(t_s, odom_pose, home, applyMotion(odom_pose, metric_vector).position());  // eq. 3
 }
 
@@ -197,7 +202,8 @@ void CombinedHoming::succeed(double t_s, const Snapshot& current) {
   status_.heading_offset_rad = headingOffset(current, home_);  // eq. 15
   status_.has_heading_offset = true;
   char buffer[160];
-  std::snprintf(buffer, sizeof(buffer), "home reached after %d iterations (similarity %.3f, heading offset %.1f deg)",
+  std::snprintf(buffer, sizeof(buffer),
+                "home reached after %d iterations (similarity %.3f, heading offset %.1f deg)",
                 status_.iterations, status_.last_similarity, radToDeg(status_.heading_offset_rad));
   status_.message = buffer;
 }
@@ -235,16 +241,13 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
   // Subsumption: avoidance (when forced by a blocked move) suppresses both homing layers.
   auto handleMove = [&](VelocityCommand command) -> VelocityCommand {
     switch (move_.status()) {
-      case PolarMoveStatus::kDone:
-        enterStopping(t_s);
-        return {};
+      case PolarMoveStatus::kDone: enterStopping(t_s); return {};
       case PolarMoveStatus::kBlocked:
       case PolarMoveStatus::kTimedOut:
         resume_metric_ = status_.phase == HomingPhase::kMetricVector;
         startAvoidance(t_s, ir);
         return avoidance_.update(t_s, ir);
-      default:
-        return command;
+      default: return command;
     }
   };
 
@@ -270,8 +273,7 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
       enterStopping(t_s);
       return {};
     }
-    case HomingPhase::kVisualStep:
-      return handleMove(move_.update(t_s, odom_pose, ir));
+    case HomingPhase::kVisualStep: return handleMove(move_.update(t_s, odom_pose, ir));
     case HomingPhase::kStopping:
       if (t_s - stop_s_ < options_.settle_s) return {};
       status_.phase = HomingPhase::kAwaitingSnapshot;
@@ -284,14 +286,13 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
       if (fresh) return processSnapshot(t_s, odom_pose, ir, *snapshot);
       if (t_s - awaiting_since_s_ > options_.snapshot_timeout_s) {
         fail(t_s, HomingFailure::kSnapshotTimeout,
-             "no snapshot stamped after " + num(snapshot_after_s_) + " s within " + num(options_.snapshot_timeout_s) +
-                 " s");
+             "no snapshot stamped after " + num(snapshot_after_s_) + " s within " +
+                 num(options_.snapshot_timeout_s) + " s");
       }
       return {};
     }
     case HomingPhase::kIdle:
-    case HomingPhase::kFinished:
-      break;
+    case HomingPhase::kFinished: break;
   }
   return {};
 }

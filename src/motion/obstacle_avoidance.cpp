@@ -84,8 +84,10 @@ void ObstacleAvoidanceOptions::validate() const {
   requirePositive("front_half_width_rad", front_half_width_rad);
   requirePositive("rear_half_width_rad", rear_half_width_rad);
   if (front_half_width_rad + rear_half_width_rad > kPi) {
-    throw InvalidArgument("ObstacleAvoidanceOptions: front_half_width_rad + rear_half_width_rad: expected at most "
-                          "pi (the sectors would overlap), got " + num(front_half_width_rad + rear_half_width_rad));
+    throw InvalidArgument(
+        "ObstacleAvoidanceOptions: front_half_width_rad + rear_half_width_rad: expected at most "
+        "pi (the sectors would overlap), got " +
+        num(front_half_width_rad + rear_half_width_rad));
   }
   requirePositive("back_off_speed_m_per_s", back_off_speed_m_per_s);
   requireNonNegative("back_off_s", back_off_s);
@@ -102,10 +104,12 @@ void ObstacleAvoidanceOptions::validate() const {
 IrSectors::IrSectors(const std::vector<IrSensorPlacement>& sensors, double front_half_width_rad,
                      double rear_half_width_rad) {
   if (sensors.empty()) throw InvalidArgument("IrSectors: expected at least one IR sensor, got none");
-  if (!std::isfinite(front_half_width_rad) || front_half_width_rad <= 0.0 || !std::isfinite(rear_half_width_rad) ||
-      rear_half_width_rad <= 0.0 || front_half_width_rad + rear_half_width_rad > kPi) {
-    throw InvalidArgument("IrSectors: expected positive front and rear half widths summing to at most pi, got " +
-                          num(front_half_width_rad) + " and " + num(rear_half_width_rad));
+  if (!std::isfinite(front_half_width_rad) || front_half_width_rad <= 0.0 ||
+      !std::isfinite(rear_half_width_rad) || rear_half_width_rad <= 0.0 ||
+      front_half_width_rad + rear_half_width_rad > kPi) {
+    throw InvalidArgument(
+        "IrSectors: expected positive front and rear half widths summing to at most pi, got " +
+        num(front_half_width_rad) + " and " + num(rear_half_width_rad));
   }
   for (std::size_t i = 0; i < sensors.size(); ++i) {
     const IrSensorPlacement& s = sensors[i];
@@ -160,7 +164,9 @@ double IrSectors::sideSum(const IrReadings& ir, bool left) const {
   return sum;
 }
 
-bool IrSectors::obstacleAhead(const IrReadings& ir, double threshold) const { return maxFront(ir) > threshold; }
+bool IrSectors::obstacleAhead(const IrReadings& ir, double threshold) const {
+  return maxFront(ir) > threshold;
+}
 
 bool IrSectors::obstacleBehind(const IrReadings& ir, double threshold) const {
   return maxIn(ir, IrSector::kRear) > threshold;
@@ -248,7 +254,8 @@ VelocityCommand ObstacleAvoidance::update(double t_s, const IrReadings& ir) {
   return {};
 }
 
-VelocityCommand ObstacleAvoidance::subsume(double t_s, const IrReadings& ir, const VelocityCommand& intended) {
+VelocityCommand ObstacleAvoidance::subsume(double t_s, const IrReadings& ir,
+                                           const VelocityCommand& intended) {
   if (active()) return update(t_s, ir);
   if (wouldCollide(ir, intended)) {
     begin(t_s, ir);

@@ -19,8 +19,8 @@ std::string num(double v) {
 
 void requirePositive(const char* field, double value) {
   if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("PolarMoveOptions: ") + field + ": expected a positive finite number, got " +
-                          num(value));
+    throw InvalidArgument(std::string("PolarMoveOptions: ") + field +
+                          ": expected a positive finite number, got " + num(value));
   }
 }
 
@@ -33,8 +33,8 @@ void requireNonNegative(const char* field, double value) {
 
 void requireAtMost(const char* field, double value, const char* limit_field, double limit) {
   if (value > limit) {
-    throw InvalidArgument(std::string("PolarMoveOptions: ") + field + ": expected at most " + limit_field + " (" +
-                          num(limit) + "), got " + num(value));
+    throw InvalidArgument(std::string("PolarMoveOptions: ") + field + ": expected at most " + limit_field +
+                          " (" + num(limit) + "), got " + num(value));
   }
 }
 
@@ -69,7 +69,8 @@ void PolarMoveOptions::validate() const {
   requirePositive("heading_tolerance_rad", heading_tolerance_rad);
   requirePositive("drive_speed_m_per_s", drive_speed_m_per_s);
   requirePositive("min_drive_speed_m_per_s", min_drive_speed_m_per_s);
-  requireAtMost("min_drive_speed_m_per_s", min_drive_speed_m_per_s, "drive_speed_m_per_s", drive_speed_m_per_s);
+  requireAtMost("min_drive_speed_m_per_s", min_drive_speed_m_per_s, "drive_speed_m_per_s",
+                drive_speed_m_per_s);
   requirePositive("drive_gain_per_s", drive_gain_per_s);
   requireNonNegative("steer_gain_per_s", steer_gain_per_s);
   requirePositive("lookahead_m", lookahead_m);
@@ -107,7 +108,8 @@ void PolarMove::startTowards(double t_s, const Pose2& odom_pose, const Eigen::Ve
   const Eigen::Vector2d delta = goal_odom - odom_pose.position();
   PolarMotion motion;
   motion.distance_m = delta.norm();
-  motion.turn_rad = motion.distance_m > 0.0 ? wrapAngle(std::atan2(delta.y(), delta.x()) - odom_pose.theta) : 0.0;
+  motion.turn_rad =
+      motion.distance_m > 0.0 ? wrapAngle(std::atan2(delta.y(), delta.x()) - odom_pose.theta) : 0.0;
   start(t_s, odom_pose, motion);
 }
 

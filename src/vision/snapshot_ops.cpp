@@ -26,8 +26,8 @@ int wrapIndex(int i, int n) {
 
 void requireSameSize(const Snapshot& a, const Snapshot& b, const char* what) {
   if (a.size() != b.size()) {
-    throw InvalidArgument(std::string(what) + ": snapshot sizes differ (" + std::to_string(a.size()) + " vs " +
-                          std::to_string(b.size()) + ")");
+    throw InvalidArgument(std::string(what) + ": snapshot sizes differ (" + std::to_string(a.size()) +
+                          " vs " + std::to_string(b.size()) + ")");
   }
 }
 
@@ -59,8 +59,8 @@ void requireValidSnapshot(const Snapshot& s, const char* what) {
   if (s.values.empty()) throw InvalidArgument(std::string(what) + ": snapshot is empty");
   for (int i = 0; i < s.size(); ++i) {
     if (!std::isfinite(s[i])) {
-      throw InvalidArgument(std::string(what) + ": pixel " + std::to_string(i) + " is not finite (" + num(s[i]) +
-                            ")");
+      throw InvalidArgument(std::string(what) + ": pixel " + std::to_string(i) + " is not finite (" +
+                            num(s[i]) + ")");
     }
   }
 }
@@ -112,7 +112,9 @@ Snapshot blurred(const Snapshot& s, double sigma_px) {
   out.values.assign(s.values.size(), 0.0);
   for (int i = 0; i < n; ++i) {
     double sum = 0.0;
-    for (int k = -radius; k <= radius; ++k) sum += kernel[static_cast<std::size_t>(k + radius)] * s[wrapIndex(i + k, n)];
+    for (int k = -radius; k <= radius; ++k) {
+      sum += kernel[static_cast<std::size_t>(k + radius)] * s[wrapIndex(i + k, n)];
+    }
     out.values[static_cast<std::size_t>(i)] = sum / total;
   }
   return out;
@@ -120,7 +122,9 @@ Snapshot blurred(const Snapshot& s, double sigma_px) {
 
 Snapshot rotated(const Snapshot& s, double angle_rad) {
   requireValidSnapshot(s, "rotated");
-  if (!std::isfinite(angle_rad)) throw InvalidArgument("rotated: angle_rad must be finite, got " + num(angle_rad));
+  if (!std::isfinite(angle_rad)) {
+    throw InvalidArgument("rotated: angle_rad must be finite, got " + num(angle_rad));
+  }
   const int n = s.size();
   // rotated(s, a)(θ) = s(θ + a): pixel i reads s at the fractional pixel i + a·N/2π.
   double shift = std::fmod(angle_rad / kTwoPi, 1.0) * n;

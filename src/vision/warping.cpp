@@ -209,9 +209,9 @@ struct WarpCore {
       for (int r = 0; r < options.rho_steps; ++r) {
         for (int i = 0; i < n; ++i) {
           const std::size_t idx = index(a, r) + static_cast<std::size_t>(i);
-          const double f = snapToWholePixel(i + displacement(i * kTwoPi / n, alpha[static_cast<std::size_t>(a)],
-                                                             rho[static_cast<std::size_t>(r)]) *
-                                                    px_per_rad);
+          const double delta = displacement(i * kTwoPi / n, alpha[static_cast<std::size_t>(a)],
+                                            rho[static_cast<std::size_t>(r)]);
+          const double f = snapToWholePixel(i + delta * px_per_rad);
           if (psi_stride > 0) {
             int i0;
             splitPosition(f, n, &i0, &weight[idx]);
@@ -279,13 +279,13 @@ struct Views {
   std::vector<float> slope;  // D[m] = R[m − 1] − R[m] (fast path)
 };
 
-Views prepareViews(const WarpCore& core, const Snapshot& home, const Snapshot& current, CurrentScaling scaling,
-                   const std::string& who) {
+Views prepareViews(const WarpCore& core, const Snapshot& home, const Snapshot& current,
+                   CurrentScaling scaling, const std::string& who) {
   requireValidSnapshot(home, (who + ": home").c_str());
   requireValidSnapshot(current, (who + ": current").c_str());
   if (home.size() != current.size()) {
-    throw InvalidArgument(who + ": snapshot sizes differ (home " + std::to_string(home.size()) + ", current " +
-                          std::to_string(current.size()) + ")");
+    throw InvalidArgument(who + ": snapshot sizes differ (home " + std::to_string(home.size()) +
+                          ", current " + std::to_string(current.size()) + ")");
   }
   if (home.size() != core.n) {
     throw InvalidArgument(who + ": snapshots have " + std::to_string(home.size()) +
@@ -344,12 +344,13 @@ VGN_ALWAYS_INLINE void load4(Float4* v, const float* p) { std::memcpy(v, p, size
 VGN_ALWAYS_INLINE void store4(float* p, const Float4& v) { std::memcpy(p, &v, sizeof(Float4)); }
 VGN_ALWAYS_INLINE Float4 splat4(float x) { return Float4{x, x, x, x}; }
 VGN_ALWAYS_INLINE Float4 select4(const Int4& mask, const Float4& yes, const Float4& no) {
-  return reinterpret_cast<Float4>((reinterpret_cast<Int4>(yes) & mask) | (reinterpret_cast<Int4>(no) & ~mask));
+  const Int4 bits = (reinterpret_cast<Int4>(yes) & mask) | (reinterpret_cast<Int4>(no) & ~mask);
+  return reinterpret_cast<Float4>(bits);
 }
 
 // key[k0 + j] = NCC·|NCC| of shift k0 + j, j in [0, 12).
-void warpBlockPortable(const float* s, const int* o, const float* w, int n, const float* rev, const float* slope,
-                       int k0, float* key) {
+void warpBlockPortable(const float* s, const int* o, const float* w, int n, const float* rev,
+                       const float* slope, int k0, float* key) {
   Float4 sp[kPortableLanes] = {}, pp[kPortableLanes] = {}, ps[kPortableLanes] = {};
   for (int i = 0; i < n; ++i) {
     const Float4 sv = splat4(s[i]);
@@ -381,8 +382,8 @@ void warpBlockPortable(const float* s, const int* o, const float* w, int n, cons
 
 // Min-warping, one α: out[k0 + j] = Σ_i min_r (S_i − (R[o_ri + k0 + j] + w_ri·D[o_ri + k0 + j]))², j in
 // [0, 12), with o_ri = o[r·n + i], w_ri = w[r·n + i] (the tables of (α, ρ_r)).
-void minWarpBlockPortable(const float* s, const int* o, const float* w, int n, int rho_steps, const float* rev,
-                          const float* slope, int k0, float* out) {
+void minWarpBlockPortable(const float* s, const int* o, const float* w, int n, int rho_steps,
+                          const float* rev, const float* slope, int k0, float* out) {
   Float4 acc[kPortableLanes] = {};
   for (int i = 0; i < n; ++i) {
     const Float4 sv = splat4(s[i]);
@@ -418,8 +419,8 @@ void warpingScanPortable(const WarpCore& core, const Views& v, float* key, Best*
       if (r == 0 && a > 0) continue;
       const std::size_t idx = core.index(a, r);
       for (int k0 = 0; k0 < core.padded; k0 += kPortableBlock) {
-        warpBlockPortable(v.s.data(), &core.offset[idx], &core.weight[idx], core.n, v.rev.data(), v.slope.data(),
-                          k0, key);
+        warpBlockPortable(v.s.data(), &core.offset[idx], &core.weight[idx], core.n, v.rev.data(),
+                          v.slope.data(), k0, key);
       }
       for (int k = 0; k < core.options.psi_steps; ++k) best->offer(-key[k * core.psi_stride], a, r, k);
     }
@@ -487,8 +488,8 @@ __attribute__((target("avx2,fma"))) void warpingScanAvx2(const WarpCore& core, c
   }
 }
 
-__attribute__((target("avx2,fma"))) void minWarpingScanAvx2(const WarpCore& core, const Views& v, float* total,
-                                                            Best* best) {
+__attribute__((target("avx2,fma"))) void minWarpingScanAvx2(const WarpCore& core, const Views& v,
+                                                            float* total, Best* best) {
   const int n = core.n;
   const int rho_steps = core.options.rho_steps;
   const float* s = v.s.data();
@@ -537,13 +538,15 @@ template <bool kFused, typename Position>
 Sums warpSums(const WarpCore& core, const Views& v, int a, int r, int k, const Position& position) {
   Sums z;
   for (int i = 0; i < core.n; ++i) {
-    accumulate<kFused>(&z, v.s[static_cast<std::size_t>(i)], predict<kFused>(v.c.data(), core.n, position(a, r, k, i)));
+    const float p = predict<kFused>(v.c.data(), core.n, position(a, r, k, i));
+    accumulate<kFused>(&z, v.s[static_cast<std::size_t>(i)], p);
   }
   return z;
 }
 
 template <bool kFused, typename Position>
-Best warpingSearchT(const WarpCore& core, const Views& v, bool skip_identity_repeats, const Position& position) {
+Best warpingSearchT(const WarpCore& core, const Views& v, bool skip_identity_repeats,
+                    const Position& position) {
   Best best;
   for (int a = 0; a < core.options.alpha_steps; ++a) {
     for (int r = 0; r < core.options.rho_steps; ++r) {
@@ -557,7 +560,8 @@ Best warpingSearchT(const WarpCore& core, const Views& v, bool skip_identity_rep
 }
 
 template <typename Position>
-Best warpingSearch(const WarpCore& core, const Views& v, bool skip_identity_repeats, const Position& position) {
+Best warpingSearch(const WarpCore& core, const Views& v, bool skip_identity_repeats,
+                   const Position& position) {
   return core.avx2 ? warpingSearchT<true>(core, v, skip_identity_repeats, position)
                    : warpingSearchT<false>(core, v, skip_identity_repeats, position);
 }
@@ -689,12 +693,14 @@ HomingEstimate ImageWarping::estimate(const Snapshot& home, const Snapshot& curr
 #else
   warpingScanPortable(core, v, key.data(), &best);
 #endif
-  return core.result(best.a, best.r, best.k, warpingSsd(core, v, best.a, best.r, best.k, ShiftPosition{core}));
+  const double ssd = warpingSsd(core, v, best.a, best.r, best.k, ShiftPosition{core});
+  return core.result(best.a, best.r, best.k, ssd);
 }
 
 HomingEstimate ImageWarping::estimateStraightforward(const Snapshot& home, const Snapshot& current) const {
   const WarpCore& core = impl_->core;
-  const Views v = prepareViews(core, home, current, CurrentScaling::kOwn, "ImageWarping::estimateStraightforward");
+  const Views v =
+      prepareViews(core, home, current, CurrentScaling::kOwn, "ImageWarping::estimateStraightforward");
   const TrigPosition position{core};
   const Best best = warpingSearch(core, v, false, position);
   return core.result(best.a, best.r, best.k, warpingSsd(core, v, best.a, best.r, best.k, position));
@@ -735,7 +741,8 @@ HomingEstimate MinWarping::estimate(const Snapshot& home, const Snapshot& curren
 
 HomingEstimate MinWarping::estimateStraightforward(const Snapshot& home, const Snapshot& current) const {
   const WarpCore& core = impl_->core;
-  const Views v = prepareViews(core, home, current, CurrentScaling::kSnapshot, "MinWarping::estimateStraightforward");
+  const Views v =
+      prepareViews(core, home, current, CurrentScaling::kSnapshot, "MinWarping::estimateStraightforward");
   const TrigPosition position{core};
   const Best best = minWarpingSearch(core, v, position);
   return core.result(best.a, refitRho(core, v, best.a, best.k, position), best.k, best.value);
@@ -745,8 +752,8 @@ std::unique_ptr<SnapshotHoming> makeSnapshotHoming(const std::string& method, in
                                                    const WarpingOptions& options) {
   if (method == "warping") return std::make_unique<ImageWarping>(pixels, options);
   if (method == "min-warping") return std::make_unique<MinWarping>(pixels, options);
-  throw InvalidArgument("makeSnapshotHoming: method: expected \"warping\" or \"min-warping\", got \"" + method +
-                        "\"");
+  throw InvalidArgument("makeSnapshotHoming: method: expected \"warping\" or \"min-warping\", got \"" +
+                        method + "\"");
 }
 
 }  // namespace vgn

@@ -22,8 +22,8 @@ constexpr double kDt = 0.05;  // 20 Hz control, snapshots at 10 Hz
 Snapshot pattern() {
   Snapshot s;
   for (int n = 0; n < 72; ++n) {
-    s.values.push_back(120.0 + 60.0 * std::sin(n * kTwoPi / 72.0) + 40.0 * std::sin(3.0 * n * kTwoPi / 72.0 + 1.0) +
-                       (n % 7 == 0 ? 30.0 : 0.0));
+    s.values.push_back(120.0 + 60.0 * std::sin(n * kTwoPi / 72.0) +
+                       40.0 * std::sin(3.0 * n * kTwoPi / 72.0 + 1.0) + (n % 7 == 0 ? 30.0 : 0.0));
   }
   return s;
 }
@@ -64,13 +64,15 @@ struct Harness {
   std::function<IrReadings(const Harness&)> ir = [](const Harness&) { return IrReadings(8, 0); };
   std::function<Snapshot(const Harness&)> view = [](const Harness&) { return pattern(); };
   bool provide_snapshots = true;
-  std::vector<Pose2> pose_at_iteration;       // the pose when each estimate was made
-  std::vector<HomingPhase> phases;            // the phase sequence (without repeats)
-  std::vector<BodyIncrement> increments;      // what the unicycle did each tick
+  std::vector<Pose2> pose_at_iteration;   // the pose when each estimate was made
+  std::vector<HomingPhase> phases;        // the phase sequence (without repeats)
+  std::vector<BodyIncrement> increments;  // what the unicycle did each tick
   bool forward_into_obstacle = false;
 
-  Harness(std::vector<HomingEstimate> script, const CombinedHomingOptions& options = {}, std::uint64_t seed = 1)
-      : homing(std::make_shared<ScriptedHoming>(std::move(script))), controller(kLayout, homing, options, seed) {}
+  Harness(std::vector<HomingEstimate> script, const CombinedHomingOptions& options = {},
+          std::uint64_t seed = 1)
+      : homing(std::make_shared<ScriptedHoming>(std::move(script))),
+        controller(kLayout, homing, options, seed) {}
 
   double t() const { return tick * kDt; }
 
@@ -86,7 +88,8 @@ struct Harness {
       const int before = controller.status().iterations;
       const VelocityCommand c = controller.update(t(), pose, readings, has ? &latest : nullptr);
       if (controller.status().iterations != before) pose_at_iteration.push_back(pose);
-      if (phases.empty() || phases.back() != controller.status().phase) phases.push_back(controller.status().phase);
+      if (phases.empty() || phases.back() != controller.status().phase)
+        phases.push_back(controller.status().phase);
       if (c.v_m_per_s > 0.0 && controller.avoidance().sectors().obstacleAhead(readings, 150.0)) {
         forward_into_obstacle = true;
       }
@@ -140,9 +143,10 @@ TEST(CombinedHomingOptions, ValidateNamesTheField) {
 
 TEST(ArcIncrementBetween, RecoversArcsExactly) {
   const Pose2 from{0.3, -0.7, 2.9};
-  for (const BodyIncrement& inc : {BodyIncrement{0.02, 0.0}, BodyIncrement{0.02, 0.3}, BodyIncrement{-0.015, 0.2},
-                                   BodyIncrement{0.0, -0.4}, BodyIncrement{0.05, -2.5}, BodyIncrement{-0.01, -3.0},
-                                   BodyIncrement{1e-7, 1e-10}}) {
+  for (const BodyIncrement& inc :
+       {BodyIncrement{0.02, 0.0}, BodyIncrement{0.02, 0.3}, BodyIncrement{-0.015, 0.2},
+        BodyIncrement{0.0, -0.4}, BodyIncrement{0.05, -2.5}, BodyIncrement{-0.01, -3.0},
+        BodyIncrement{1e-7, 1e-10}}) {
     const BodyIncrement got = arcIncrementBetween(from, integrateArc(from, inc));
     EXPECT_NEAR(got.ds_m, inc.ds_m, 1e-12) << inc.ds_m << " " << inc.dtheta_rad;
     EXPECT_NEAR(got.dtheta_rad, inc.dtheta_rad, 1e-12);
@@ -399,10 +403,9 @@ TEST(CombinedHoming, AvoidanceInTheMetricPhaseResumesTheVectorThenAborts) {
   EXPECT_EQ(s.iterations, 0);  // never reached the visual phase
   EXPECT_EQ(h.homing->calls(), 0u);
   EXPECT_FALSE(h.forward_into_obstacle);
-  const std::vector<HomingPhase> expected = {HomingPhase::kMetricVector, HomingPhase::kAvoiding,
-                                             HomingPhase::kMetricVector, HomingPhase::kAvoiding,
-                                             HomingPhase::kMetricVector, HomingPhase::kAvoiding,
-                                             HomingPhase::kFinished};
+  const std::vector<HomingPhase> expected = {
+      HomingPhase::kMetricVector, HomingPhase::kAvoiding, HomingPhase::kMetricVector, HomingPhase::kAvoiding,
+      HomingPhase::kMetricVector, HomingPhase::kAvoiding, HomingPhase::kFinished};
   EXPECT_EQ(h.phases, expected);
   EXPECT_LT(h.pose.x, 0.1);
 }
@@ -415,7 +418,8 @@ TEST(CombinedHoming, PoseChangeFromPosesEqualsFedIncrements) {
   // A second controller that is fed the raw increments instead of odometry poses.
   CombinedHomingOptions o;
   o.integrate_odometry_poses = false;
-  CombinedHoming fed(kLayout, std::make_shared<ScriptedHoming>(std::vector<HomingEstimate>{estimate(0.5)}), o, 1);
+  CombinedHoming fed(kLayout, std::make_shared<ScriptedHoming>(std::vector<HomingEstimate>{estimate(0.5)}), o,
+                     1);
   fed.start(0.0, {}, pattern());
   for (const BodyIncrement& inc : h.increments) fed.addOdometryIncrement(inc);
   const HomingStatus& a = h.controller.status();

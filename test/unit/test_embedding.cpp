@@ -31,7 +31,8 @@ double maxHeadingError(const ViewGraph& g, const std::vector<Pose2>& truth) {
 }
 
 // The truth perturbed by σ_p in position and σ_θ in heading, except the gauge: P_0 (with φ_0) and y_1.
-std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta, std::uint64_t seed) {
+std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta,
+                             std::uint64_t seed) {
   Random rng(seed);
   std::vector<Pose2> out = truth;
   for (std::size_t v = 1; v < out.size(); ++v) {

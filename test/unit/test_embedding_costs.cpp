@@ -37,7 +37,8 @@ Eigen::Matrix4d blockDiagonalCovariance(double scale) {
   return scale * scale * c;
 }
 
-TripletMeasurement measurement(const Eigen::Vector2d& xj, const Eigen::Vector2d& xk, const Eigen::Matrix4d& c) {
+TripletMeasurement measurement(const Eigen::Vector2d& xj, const Eigen::Vector2d& xk,
+                               const Eigen::Matrix4d& c) {
   TripletMeasurement m;
   m.i = 0;
   m.j = 1;
@@ -74,7 +75,9 @@ void monteCarloVariances(const TripletMeasurement& m, int samples, std::uint64_t
 }
 
 // s and d are quadratic forms zᵀAz; for z ~ N(μ, C), Var = 4μᵀACAμ (the first-order term) + 2tr(ACAC).
-double secondOrderTerm(const Eigen::Matrix4d& a, const Eigen::Matrix4d& c) { return 2.0 * (a * c * a * c).trace(); }
+double secondOrderTerm(const Eigen::Matrix4d& a, const Eigen::Matrix4d& c) {
+  return 2.0 * (a * c * a * c).trace();
+}
 Eigen::Matrix4d dotForm() {
   Eigen::Matrix4d a = Eigen::Matrix4d::Zero();  // s = x_j² + y_j² − x_j x_k − y_j y_k
   a(0, 0) = a(1, 1) = 1.0;
@@ -106,8 +109,8 @@ double eq12Printed(const TripletMeasurement& m) {
 double eq14(const TripletMeasurement& m) {
   const double xj = m.x_j.x(), yj = m.x_j.y(), xk = m.x_k.x(), yk = m.x_k.y();
   const Eigen::Matrix4d& c = m.covariance;
-  return yk * yk * c(0, 0) + xk * xk * c(1, 1) + yj * yj * c(2, 2) + xj * xj * c(3, 3) - 2 * xk * yk * c(0, 1) -
-         2 * xj * yj * c(2, 3);
+  return yk * yk * c(0, 0) + xk * xk * c(1, 1) + yj * yj * c(2, 2) + xj * xj * c(3, 3) -
+         2 * xk * yk * c(0, 1) - 2 * xj * yj * c(2, 3);
 }
 
 // Monte-Carlo bound: with N draws the sample variance of a (near-)Gaussian quantity has relative
@@ -239,9 +242,9 @@ TEST(TripletObservables, VariancesAreFlooredWhereTheGradientVanishes) {
   EmbeddingOptions options;
   options.dot_variance_floor = 1e-6;
   options.cross_variance_floor = 2e-6;
-  const TripletObservables o =
-      tripletObservables(measurement(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Matrix4d::Identity()),
-                         options);
+  const TripletMeasurement zero =
+      measurement(Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Matrix4d::Identity());
+  const TripletObservables o = tripletObservables(zero, options);
   EXPECT_EQ(o.dot_variance, 1e-6);
   EXPECT_EQ(o.cross_variance, 2e-6);
   const TripletCost c = makeTripletCost(measurement({0, 0}, {0, 0}, Eigen::Matrix4d::Identity()), options);
@@ -289,7 +292,8 @@ TEST(GoAndReturnCost, PassesNodeIOnceAndEqualsTheTripletWithIRepeated) {
     general(plus, xj, plus, rp);
     general(minus, xj, minus, rm);
     for (int row = 0; row < 2; ++row) {
-      EXPECT_NEAR(jac_i[row * 2 + c], (rp[row] - rm[row]) / (2 * h), 1e-5 * (1.0 + std::abs(jac_i[row * 2 + c])));
+      const double analytic = jac_i[row * 2 + c];
+      EXPECT_NEAR(analytic, (rp[row] - rm[row]) / (2 * h), 1e-5 * (1.0 + std::abs(analytic)));
     }
   }
   // Eq. 10 for {i, j, i}: the cross product of a with itself is 0, so its residual is constant.

@@ -21,7 +21,8 @@ constexpr double kDt = 0.05;  // a 20 Hz control loop
 
 IrReadings readings(std::initializer_list<std::pair<int, int>> values) {
   IrReadings ir(8, 0);
-  for (const auto& [index, value] : values) ir[static_cast<std::size_t>(index)] = static_cast<std::uint16_t>(value);
+  for (const auto& [index, value] : values)
+    ir[static_cast<std::size_t>(index)] = static_cast<std::uint16_t>(value);
   return ir;
 }
 
@@ -285,7 +286,8 @@ TEST(ObstacleAvoidance, WandererInSimulationNeverTouches) {
   arena.name = "box";
   arena.width_m = arena.height_m = 0.8;
   arena.wall.reflectance = 0.9;
-  arena.obstacles.push_back(makeBoxObstacle({0.15, 0.1}, {0.1, 0.2}, 0.4, 0.1, Surface{0.1, 0.0, {}}));  // dark
+  arena.obstacles.push_back(
+      makeBoxObstacle({0.15, 0.1}, {0.1, 0.2}, 0.4, 0.1, Surface{0.1, 0.0, {}}));  // dark
   arena.obstacles.push_back(makeCircleObstacle({-0.2, -0.15}, 0.06, 0.1, Surface{0.5, 0.0, {}}));
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     Simulation sim(arena, robot, SimulationOptions{});

@@ -28,7 +28,8 @@ struct MoveRun {
 // Ideal odometry: the commands are integrated exactly (a unicycle), and odometry = truth.
 // `ir_at(pose, progress)` gives the readings.
 template <typename IrAt>
-MoveRun execute(PolarMove* move, const Pose2& start, const PolarMotion& motion, IrAt ir_at, int max_ticks = 4000) {
+MoveRun execute(PolarMove* move, const Pose2& start, const PolarMotion& motion, IrAt ir_at,
+                int max_ticks = 4000) {
   MoveRun run;
   run.pose = start;
   move->start(0.0, start, motion);
@@ -124,7 +125,7 @@ TEST(PolarMove, ObstacleInFrontDoesNotStopTheTurnButTheDrive) {
   const MoveRun run = execute(&move, {0.0, 0.0, 0.0}, {1.0, 0.1}, [&](const Pose2&, double) { return ir; });
   EXPECT_EQ(move.status(), PolarMoveStatus::kBlocked);
   EXPECT_NEAR(run.pose.theta, 1.0, move.options().heading_tolerance_rad + 1e-9);  // turned
-  EXPECT_LT(move.progress_m(), 1e-9);                                              // never drove
+  EXPECT_LT(move.progress_m(), 1e-9);                                             // never drove
   EXPECT_FALSE(run.drove_forward_while_blocked);
   // Side and rear sensors do not block.
   PolarMove other(kSectors, {});

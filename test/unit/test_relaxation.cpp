@@ -43,19 +43,22 @@ double alignedRmsError(const ViewGraph& g, const std::vector<Pose2>& truth) {
   ct /= n;
   double c = 0.0, s = 0.0;
   for (int v = 0; v < n; ++v) {
-    const Eigen::Vector2d a = g.node(v).pose.position() - ce, b = truth[static_cast<std::size_t>(v)].position() - ct;
+    const Eigen::Vector2d a = g.node(v).pose.position() - ce;
+    const Eigen::Vector2d b = truth[static_cast<std::size_t>(v)].position() - ct;
     c += a.dot(b);
     s += a.x() * b.y() - a.y() * b.x();
   }
   const Eigen::Matrix2d r = rotation(std::atan2(s, c));
   double sum = 0.0;
   for (int v = 0; v < n; ++v) {
-    sum += (r * (g.node(v).pose.position() - ce) + ct - truth[static_cast<std::size_t>(v)].position()).squaredNorm();
+    const Eigen::Vector2d t = truth[static_cast<std::size_t>(v)].position();
+    sum += (r * (g.node(v).pose.position() - ce) + ct - t).squaredNorm();
   }
   return std::sqrt(sum / n);
 }
 
-std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta, std::uint64_t seed) {
+std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta,
+                             std::uint64_t seed) {
   Random rng(seed);
   std::vector<Pose2> out = truth;
   for (std::size_t v = 1; v < out.size(); ++v) {

@@ -23,7 +23,8 @@ constexpr double kPixel = kTwoPi / kN;
 
 // Landmark intensity (grey levels) at world bearing γ: smooth, not symmetric, several frequencies.
 double scene(double gamma) {
-  return 120.0 + 40.0 * std::sin(gamma + 0.3) + 25.0 * std::cos(2.0 * gamma - 1.0) + 15.0 * std::sin(5.0 * gamma + 0.7);
+  return 120.0 + 40.0 * std::sin(gamma + 0.3) + 25.0 * std::cos(2.0 * gamma - 1.0) +
+         15.0 * std::sin(5.0 * gamma + 0.7);
 }
 
 // What a robot with heading `heading` sees: pixel n looks along world bearing n·2π/N + heading.
@@ -306,7 +307,9 @@ TEST(LocalImageVariation, MatchesTheClosedFormForLinearImages) {
     img.b.push_back(100.0 * std::sin(i * kPixel));
     img.c.push_back(128.0);
   }
-  for (double h : {0.005, 0.02, 0.1}) EXPECT_NEAR(img.liv(0.3, -0.2, h), 1e4 * kN / 2.0, 1e-6 * 1e4 * kN) << h;
+  for (double h : {0.005, 0.02, 0.1}) {
+    EXPECT_NEAR(img.liv(0.3, -0.2, h), 1e4 * kN / 2.0, 1e-6 * 1e4 * kN) << h;
+  }
   // General gradients: liv² = (Σa²)(Σb²) − (Σab)².
   Random rng(10);
   LinearImages r;

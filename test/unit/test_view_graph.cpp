@@ -251,19 +251,19 @@ TEST(ViewGraphTest, TripletsAddEdgesAndAreIndexedByNode) {
 
 TEST(ViewGraphTest, AddTripletValidates) {
   const ViewGraph g = sampleGraph();
-  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 1, 7, {}, {}, cov4()}); },
+  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 1, 7, {0, 0}, {0, 0}, cov4()}); },
                  {"addTriplet(0, 1, 7)", "unknown node id"});
-  expectRejected(g, [](ViewGraph& c) { c.addTriplet({1, 1, 2, {}, {}, cov4()}); },
+  expectRejected(g, [](ViewGraph& c) { c.addTriplet({1, 1, 2, {0, 0}, {0, 0}, cov4()}); },
                  {"addTriplet(1, 1, 2)", "distinct"});
-  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 2, {}, {}, cov4()}); }, {"addTriplet(0, 2, 2)"});
-  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 3, {kNaN, 0}, {}, cov4()}); }, {"not finite"});
-  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 3, {}, {0, kInf}, cov4()}); }, {"not finite"});
+  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 2, {0, 0}, {0, 0}, cov4()}); }, {"addTriplet(0, 2, 2)"});
+  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 3, {kNaN, 0}, {0, 0}, cov4()}); }, {"not finite"});
+  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 3, {0, 0}, {0, kInf}, cov4()}); }, {"not finite"});
   Eigen::Matrix4d singular = cov4();
   singular(3, 3) = singular(1, 3) * singular(1, 3) / singular(1, 1);  // Schur complement 0 → singular
   // Would add the two edges 0–2 and 2–3(exists); neither may remain.
-  expectRejected(g, [&](ViewGraph& c) { c.addTriplet({0, 2, 3, {}, {}, singular}); },
+  expectRejected(g, [&](ViewGraph& c) { c.addTriplet({0, 2, 3, {0, 0}, {0, 0}, singular}); },
                  {"addTriplet(0, 2, 3)", "positive-definite"});
-  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 3, {}, {}, Eigen::Matrix4d::Zero()}); },
+  expectRejected(g, [](ViewGraph& c) { c.addTriplet({0, 2, 3, {0, 0}, {0, 0}, Eigen::Matrix4d::Zero()}); },
                  {"positive-definite"});
 }
 

@@ -31,19 +31,19 @@
 namespace vgn {
 
 struct CatchmentOptions {
-  Pose2 place;                            // where the snapshot is recorded (world frame)
+  Pose2 place;  // where the snapshot is recorded (world frame)
   HomingTrialOptions trial;
   // Start grid: a square lattice through the place within grid_radius_m of it (the place included).
-  // The default, ≈ 200 starts, takes 3–8 s per place on one core (-O2): a failing trial costs its 40
+  // The default (90–180 free starts) takes 2–9 s per place on one core (-O2): a failing trial costs its 40
   // warping estimates, a successful one 10–20.
   double grid_spacing_m = 0.10;
   double grid_radius_m = 0.80;
-  double start_clearance_m = 0.01;        // free margin around the robot's disc at a start
-  double success_radius_m = 0.10;         // ε of eq. 2
-  double homing_range_threshold = 0.6;    // d_corr threshold of eq. 5 (an NCC)
-  double homing_range_spacing_m = 0.05;   // the finer grid for the H boundary (0: none)
-  double uncertainty_spacing_m = 0.005;   // the fine grid for U (U can be ~1 cm across) ...
-  double uncertainty_radius_m = 0.10;     // ... within this distance of the place
+  double start_clearance_m = 0.01;       // free margin around the robot's disc at a start
+  double success_radius_m = 0.10;        // ε of eq. 2
+  double homing_range_threshold = 0.6;   // d_corr threshold of eq. 5 (an NCC)
+  double homing_range_spacing_m = 0.05;  // the finer grid for the H boundary (0: none)
+  double uncertainty_spacing_m = 0.005;  // the fine grid for U (U can be ~1 cm across) ...
+  double uncertainty_radius_m = 0.10;    // ... within this distance of the place
   double liv_step_m = 0.01;
   // Success rate by start distance: bin edges, increasing; empty = every 10 cm up to grid_radius_m.
   std::vector<double> distance_bin_edges_m;
@@ -54,10 +54,10 @@ struct CatchmentOptions {
 
 struct CatchmentStart {
   Pose2 start;
-  double distance_m = 0.0;        // from the place
-  double d_corr = 0.0;            // eq. 4 between the place's snapshot and the view at the start
-  bool in_homing_range = false;   // eq. 5
-  bool in_catchment = false;      // eq. 2: success and final error ≤ ε
+  double distance_m = 0.0;       // from the place
+  double d_corr = 0.0;           // eq. 4 between the place's snapshot and the view at the start
+  bool in_homing_range = false;  // eq. 5
+  bool in_catchment = false;     // eq. 2: success and final error ≤ ε
   HomingTrialResult trial;
 };
 
@@ -78,39 +78,39 @@ struct CatchmentResult {
   Arena arena;
   CatchmentOptions options;
   std::uint64_t seed = 0;
-  Snapshot snapshot;                      // recorded at options.place
+  Snapshot snapshot;  // recorded at options.place
   std::vector<CatchmentStart> starts;
-  int skipped_starts = 0;                 // grid cells whose pose is not free
+  int skipped_starts = 0;  // grid cells whose pose is not free
   // C (eq. 2)
   int catchment_count = 0;
   double catchment_area_m2 = 0.0;
   // H (eq. 5) at the starts, and d_corr on the finer grid
   int homing_range_count = 0;
   int homing_range_in_catchment = 0;
-  double share_of_h_in_c = 0.0;           // |H ∩ C| / |H| over the starts (0 when H is empty)
+  double share_of_h_in_c = 0.0;  // |H ∩ C| / |H| over the starts (0 when H is empty)
   std::vector<GridValue> homing_range_grid;
   // U (eq. 6): distance ratio ρ* on the fine grid
   std::vector<GridValue> uncertainty_grid;
   int uncertainty_count = 0;
   double uncertainty_area_m2 = 0.0;
-  double uncertainty_radius_m = 0.0;      // radius of the disc of equal area
+  double uncertainty_radius_m = 0.0;  // radius of the disc of equal area
   double uncertainty_max_distance_m = 0.0;
   // liv (eq. 7) at the place
   double liv = 0.0;
   // Trials
-  int successes = 0;                      // the controller's verdict
+  int successes = 0;  // the controller's verdict
   double success_rate = 0.0;
   std::vector<DistanceBin> bins;
-  double final_error_median_m = 0.0;      // over the trials in C
+  double final_error_median_m = 0.0;  // over the trials in C
   double final_error_worst_m = 0.0;
-  double success_max_distance_m = 0.0;    // the farthest end point of a successful trial
+  double success_max_distance_m = 0.0;  // the farthest end point of a successful trial
   double wall_time_s = 0.0;
 };
 
 // Runs the whole measurement. Deterministic for a seed. Throws InvalidArgument on invalid options or
 // a place that is not free.
-CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& robot, const CatchmentOptions& options,
-                                 std::uint64_t seed);
+CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& robot,
+                                 const CatchmentOptions& options, std::uint64_t seed);
 
 // Writes into `folder` (created if missing), each atomically: catchment.png (the map), starts.csv (one
 // row per start), homing_range.csv, uncertainty.csv and summary.yaml.

@@ -32,16 +32,16 @@ namespace vgn {
 
 struct HomingTrialOptions {
   CombinedHomingOptions homing;
-  SimulationOptions simulation;      // its seed is replaced by one derived from the trial seed
-  PathIntegratorOptions odometry;    // the odometry node's motion model (config/odometry.yaml)
-  std::string method = "warping";    // or "min-warping"
+  SimulationOptions simulation;    // its seed is replaced by one derived from the trial seed
+  PathIntegratorOptions odometry;  // the odometry node's motion model (config/odometry.yaml)
+  std::string method = "warping";  // or "min-warping"
   WarpingOptions warping;
   double control_rate_hz = 20.0;
   double snapshot_rate_hz = 10.0;
   bool render_on_demand = true;
-  bool image_noise = true;           // the camera's noise_stddev on every snapshot
-  double max_duration_s = 400.0;     // sim-time safety net (the controller ends earlier by itself)
-  double path_sample_s = 0.1;        // sampling of the recorded true path (0: no path)
+  bool image_noise = true;        // the camera's noise_stddev on every snapshot
+  double max_duration_s = 400.0;  // sim-time safety net (the controller ends earlier by itself)
+  double path_sample_s = 0.1;     // sampling of the recorded true path (0: no path)
 
   // Throws InvalidArgument naming the first offending field.
   void validate() const;
@@ -49,33 +49,33 @@ struct HomingTrialOptions {
 
 // The place to home to: its snapshot and, for the evaluation only, its true pose.
 struct HomingTarget {
-  Pose2 pose;        // world frame
+  Pose2 pose;  // world frame
   Snapshot snapshot;
 };
 
 struct HomingTrialResult {
-  bool success = false;                 // the controller's own verdict (ρ* = 0 twice)
+  bool success = false;  // the controller's own verdict (ρ* = 0 twice)
   HomingFailure reason = HomingFailure::kNone;
-  bool timed_out = false;               // ended by max_duration_s (the controller was still running)
+  bool timed_out = false;  // ended by max_duration_s (the controller was still running)
   std::string message;
   int iterations = 0;
   int avoidance_episodes = 0;
   int snapshots_rendered = 0;
-  int contact_steps = 0;                // physics steps with the robot touching a wall or an obstacle
-  double duration_s = 0.0;              // sim time
-  Pose2 start_pose;                     // world frame
-  Pose2 final_pose;                     // true, world frame
-  Pose2 final_odometry_pose;            // odometry frame (origin at the start pose)
-  double final_error_m = 0.0;           // |final − target| in the plane
-  double final_heading_error_rad = 0.0; // wrap(θ_final − θ_target)
+  int contact_steps = 0;                 // physics steps with the robot touching a wall or an obstacle
+  double duration_s = 0.0;               // sim time
+  Pose2 start_pose;                      // world frame
+  Pose2 final_pose;                      // true, world frame
+  Pose2 final_odometry_pose;             // odometry frame (origin at the start pose)
+  double final_error_m = 0.0;            // |final − target| in the plane
+  double final_heading_error_rad = 0.0;  // wrap(θ_final − θ_target)
   // Relative path integrator of the controller, and the true pose change (start frame).
   Pose2 pose_change;
   Eigen::Matrix3d pose_change_covariance = Eigen::Matrix3d::Zero();
   Pose2 true_pose_change;
   bool has_heading_offset = false;
-  double heading_offset_rad = 0.0;      // υ (eq. 15) estimated at success
+  double heading_offset_rad = 0.0;  // υ (eq. 15) estimated at success
   double last_similarity = 0.0;
-  std::vector<StampedPose> path;        // true poses, world frame
+  std::vector<StampedPose> path;  // true poses, world frame
 };
 
 // Runs trials against one arena, robot and option set. Holds the renderer and the homing method (its

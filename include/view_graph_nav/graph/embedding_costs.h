@@ -95,7 +95,8 @@ struct Se2Cost {
     e[1] = -sz * lx + cz * ly;
     e[2] = wrapAngleT(T(p_j[2] - p_i[2] - delta.z()));
     for (int r = 0; r < 3; ++r) {
-      residual[r] = sqrt_information(r, 0) * e[0] + sqrt_information(r, 1) * e[1] + sqrt_information(r, 2) * e[2];
+      residual[r] =
+          sqrt_information(r, 0) * e[0] + sqrt_information(r, 1) * e[1] + sqrt_information(r, 2) * e[2];
     }
     return true;
   }

@@ -36,8 +36,8 @@ struct GridGraphOptions {
 
 // A drive i → j → k (k == i: go and return) measured in i's frame: the noise-free relative positions
 // and the model's 4×4 covariance of (x_j, y_j, x_k, y_k).
-TripletMeasurement modelTriplet(const Pose2& pose_i, const Pose2& pose_j, const Pose2& pose_k, NodeId i, NodeId j,
-                                NodeId k, const GridGraphOptions& options);
+TripletMeasurement modelTriplet(const Pose2& pose_i, const Pose2& pose_j, const Pose2& pose_k, NodeId i,
+                                NodeId j, NodeId k, const GridGraphOptions& options);
 
 struct SyntheticViewGraph {
   std::vector<Pose2> truth;

@@ -57,16 +57,16 @@ struct CombinedHomingOptions {
   ObstacleAvoidanceOptions avoidance;
   PolarMoveOptions move;
   PathIntegratorOptions relative_integrator;  // use the odometry node's motion model
-  double landmark_distance_m = 0.5;     // R of the equal-distance assumption: step = k·ρ*·R
-  double step_gain = 0.5;               // k
+  double landmark_distance_m = 0.5;           // R of the equal-distance assumption: step = k·ρ*·R
+  double step_gain = 0.5;                     // k
   double max_step_m = 0.05;
   double success_distance_ratio = 0.0;  // ρ* at or below this counts as "zero"
   int success_iterations = 2;           // consecutive zero-ρ* iterations for success
   int max_iterations = 40;              // estimates; one more is a failure
   int max_avoidance_episodes = 3;
-  double settle_s = 0.2;                // after the stop, before a snapshot counts as taken "after stopping"
-  double snapshot_timeout_s = 2.0;      // waiting longer than this for a fresh snapshot fails the trial
-  bool integrate_odometry_poses = true; // see the top of this file
+  double settle_s = 0.2;                 // after the stop, before a snapshot counts as taken "after stopping"
+  double snapshot_timeout_s = 2.0;       // waiting longer than this for a fresh snapshot fails the trial
+  bool integrate_odometry_poses = true;  // see the top of this file
 
   // Throws InvalidArgument naming the first offending field (also of the nested options).
   void validate() const;
@@ -102,14 +102,14 @@ const char* toString(HomingPhase phase);
 struct HomingStatus {
   HomingState state = HomingState::kIdle;
   HomingFailure reason = HomingFailure::kNone;
-  std::string message;               // one line, for logs and the action result
+  std::string message;  // one line, for logs and the action result
   HomingPhase phase = HomingPhase::kIdle;
-  int iterations = 0;                // warping estimates so far
-  int zero_ratio_streak = 0;         // consecutive estimates with ρ* = 0
+  int iterations = 0;         // warping estimates so far
+  int zero_ratio_streak = 0;  // consecutive estimates with ρ* = 0
   int avoidance_episodes = 0;
   bool has_estimate = false;
-  HomingEstimate last_estimate;      // of the latest iteration
-  double last_similarity = 0.0;      // last_estimate.similarity (0 before the first estimate)
+  HomingEstimate last_estimate;  // of the latest iteration
+  double last_similarity = 0.0;  // last_estimate.similarity (0 before the first estimate)
   // The current home vector in the robot frame at the time it was computed: in the metric phase the
   // bearing and distance of the metric goal, in the visual phase (β, ρ*·R).
   PolarMotion home_vector;
@@ -117,7 +117,7 @@ struct HomingStatus {
   Pose2 pose_change;
   Eigen::Matrix3d pose_change_covariance = Eigen::Matrix3d::Zero();
   bool has_heading_offset = false;
-  double heading_offset_rad = 0.0;   // υ (eq. 15), at success
+  double heading_offset_rad = 0.0;  // υ (eq. 15), at success
   double started_s = 0.0;
   double finished_s = 0.0;
 };
@@ -142,13 +142,15 @@ class CombinedHoming {
              const std::optional<Eigen::Vector2d>& metric_goal_odom = std::nullopt);
   // The same with the metric vector as the paper's egocentric polar vector p = (turn, distance) from
   // the start pose: the goal is odom_pose ⊕ p (eq. 3).
-  void startWithVector(double t_s, const Pose2& odom_pose, const Snapshot& home, const PolarMotion& metric_vector);
+  void startWithVector(double t_s, const Pose2& odom_pose, const Snapshot& home,
+                       const PolarMotion& metric_vector);
 
   // One control step. `snapshot` is the latest snapshot received (or null); only one stamped at or
   // after snapshotWantedAfter_s() (and newer than the last one used) is used. Returns the command;
   // zero when not running. Throws InvalidArgument on non-finite input or IR readings that do not
   // match the sensors (state unchanged).
-  VelocityCommand update(double t_s, const Pose2& odom_pose, const IrReadings& ir, const StampedSnapshot* snapshot);
+  VelocityCommand update(double t_s, const Pose2& odom_pose, const IrReadings& ir,
+                         const StampedSnapshot* snapshot);
 
   // Ends a running trial as failed (cancelled); no effect otherwise.
   void cancel(double t_s);
@@ -187,7 +189,7 @@ class CombinedHoming {
   HomingStatus status_;
   Snapshot home_;
   std::optional<Eigen::Vector2d> metric_goal_;
-  bool resume_metric_ = false;    // after avoidance: back to the metric vector (else: visual loop)
+  bool resume_metric_ = false;  // after avoidance: back to the metric vector (else: visual loop)
   Pose2 last_odom_;
   double stop_s_ = 0.0;
   double snapshot_after_s_ = 0.0;

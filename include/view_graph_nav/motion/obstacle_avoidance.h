@@ -60,8 +60,8 @@ class IrSectors {
 };
 
 struct ObstacleAvoidanceOptions {
-  double trigger_threshold = 150.0;   // raw counts: an obstacle is "there" (≈ 3 cm white, 1.8 cm dark)
-  double clear_threshold = 60.0;      // raw counts: the front sectors count as open space below this
+  double trigger_threshold = 150.0;  // raw counts: an obstacle is "there" (≈ 3 cm white, 1.8 cm dark)
+  double clear_threshold = 60.0;     // raw counts: the front sectors count as open space below this
   double front_half_width_rad = degToRad(60.0);  // sectors, see IrSectors
   double rear_half_width_rad = degToRad(45.0);
   double back_off_speed_m_per_s = 0.03;
@@ -77,11 +77,11 @@ struct ObstacleAvoidanceOptions {
 
 // The predefined motor responses of the lookup table.
 enum class AvoidanceResponse {
-  kNone,          // nothing in front: no avoidance needed
-  kTurnLeft,      // turn counter-clockwise, away from an obstacle on the right
-  kTurnRight,     // turn clockwise, away from an obstacle on the left
-  kTurnAway,      // obstacles on both sides (head-on, corner): away from the side with the higher summed
-                  //   readings; when the sums differ by less than 10 % the side is drawn at random
+  kNone,       // nothing in front: no avoidance needed
+  kTurnLeft,   // turn counter-clockwise, away from an obstacle on the right
+  kTurnRight,  // turn clockwise, away from an obstacle on the left
+  kTurnAway,   // obstacles on both sides (head-on, corner): away from the side with the higher summed
+               //   readings; when the sums differ by less than 10 % the side is drawn at random
 };
 
 const char* toString(AvoidanceResponse response);

@@ -20,16 +20,16 @@ namespace vgn {
 struct PolarMoveOptions {
   double max_turn_speed_rad_per_s = 1.5;
   double min_turn_speed_rad_per_s = 0.15;
-  double turn_gain_per_s = 4.0;              // ω = gain · heading error, clamped to [min, max]
+  double turn_gain_per_s = 4.0;  // ω = gain · heading error, clamped to [min, max]
   double heading_tolerance_rad = degToRad(1.0);
-  double drive_speed_m_per_s = 0.04;         // the Khepera's cruising speed
+  double drive_speed_m_per_s = 0.04;  // the Khepera's cruising speed
   double min_drive_speed_m_per_s = 0.008;
-  double drive_gain_per_s = 3.0;             // v = gain · remaining distance, clamped to [min, max]
-  double steer_gain_per_s = 3.0;             // ω = gain · (bearing of the carrot − heading)
+  double drive_gain_per_s = 3.0;  // v = gain · remaining distance, clamped to [min, max]
+  double steer_gain_per_s = 3.0;  // ω = gain · (bearing of the carrot − heading)
   double lookahead_m = 0.03;
   double distance_tolerance_m = 0.002;
-  double obstacle_threshold = 150.0;         // raw IR counts in a front sector that stop the drive
-  double timeout_factor = 2.5;               // timeout = factor · nominal duration + timeout_margin_s
+  double obstacle_threshold = 150.0;  // raw IR counts in a front sector that stop the drive
+  double timeout_factor = 2.5;        // timeout = factor · nominal duration + timeout_margin_s
   double timeout_margin_s = 3.0;
 
   // Throws InvalidArgument naming the first offending field.
@@ -37,7 +37,7 @@ struct PolarMoveOptions {
 };
 
 enum class PolarMoveStatus {
-  kIdle,      // never started, or cancelled
+  kIdle,  // never started, or cancelled
   kTurning,
   kDriving,
   kDone,      // reached the target within the tolerances

@@ -20,9 +20,9 @@
 
 namespace vgn {
 
-// The warping hypothesis grids: α_j = j·2π/alpha_steps, ψ_k = k·2π/psi_steps (both over the full circle),
-// ρ_r = r·rho_max/(rho_steps − 1). The images are blurred (blur_sigma_px, 0 = none), mean-subtracted and
-// scaled to unit variance (norm √N), so that the SSD of two such images is 2N(1 − NCC).
+// The hypothesis grids: α_j = j·2π/alpha_steps, ψ_k = k·2π/psi_steps (both over the full circle),
+// ρ_r = r·rho_max/(rho_steps − 1). Both images are blurred (blur_sigma_px, 0 = none), and the snapshot S
+// is mean-subtracted and scaled to unit variance (norm √N).
 struct WarpingOptions {
   int alpha_steps = 72;
   int psi_steps = 72;     // ψ on the pixel grid when psi_steps == N
@@ -47,18 +47,17 @@ struct HomingEstimate {
   double psi_rad = 0.0;
   double distance_ratio = 0.0;      // ρ*
   double home_direction_rad = 0.0;  // β = α + π − ψ, wrapped, in the current robot frame
-  double ssd = 0.0;                 // of the normalised images at the optimum
-  // 1 − ssd / (2N): 1 for a perfect prediction; the NCC of predicted and stored snapshot when the
-  // prediction has zero mean and unit variance (exactly so at ρ = 0, approximately otherwise).
-  double similarity = 0.0;
+  double ssd = 0.0;                 // the objective at the optimum (see the classes)
+  double similarity = 0.0;          // 1 − ssd / (2N); for ImageWarping the NCC of Ŝ and S
 };
 
-// SIMD kernel of the table-based searches. kAuto: 8-wide AVX2 when the x86-64 CPU has it (checked at run
-// time, so the default -O2 build uses it too), else the portable 4-wide kernel; kPortable forces the
-// latter. Both do the same IEEE float operations in the same order (no fused multiply-add), so they
-// give bit-identical results, equal to the straightforward search's (unless the whole build enables
-// FMA contraction, e.g. -march=native; then the minima still agree but the SSDs may differ in the
-// last bits).
+// SIMD kernel of the table-based searches. kAuto: 8-wide AVX2 with fused multiply-adds when the x86-64
+// CPU has AVX2 and FMA (checked at run time, so a default -O2 build uses it too), else the portable
+// 4-wide kernel (GCC/Clang vector extensions, no fused operations); kPortable forces the latter. The
+// scalar code of an instance (straightforward search, fractional-ψ path) does the same float operations
+// as its kernel, so estimate() and estimateStraightforward() agree bit for bit (in a build without
+// -mfma/-march=native, where the compiler cannot fuse the portable code by itself). The two kernels
+// differ by float rounding only and find the same hypothesis except in near-ties.
 enum class WarpingKernel { kAuto, kPortable };
 
 class SnapshotHoming {
@@ -71,7 +70,13 @@ class SnapshotHoming {
 
 // Image warping with precomputed (α, ρ) gather tables for a fixed pixel count. When psi_steps divides
 // the pixel count, ψ is a whole-pixel circular shift of the current view and every ψ of one (α, ρ) shares
-// the table; otherwise the fractional shift is applied per ψ (slower). The SSD is accumulated in float.
+// the table; otherwise the fractional shift is applied per ψ (slower).
+//
+// Objective: the SSD between S and the prediction Ŝ normalised per candidate to zero mean and unit
+// variance, SSD = 2N(1 − NCC(S, Ŝ)) (0 for a flat prediction's NCC). The prediction must be normalised
+// after warping: the warp magnifies the side of the view towards α and compresses the other, so a view
+// normalised before warping has the wrong mean and variance even at the true hypothesis, which biases
+// the minimum (by a grid step in α and ρ on the equal-distance test scene). Sums in float.
 class ImageWarping : public SnapshotHoming {
  public:
   // Throws InvalidArgument for pixels < 2, invalid options or tables beyond 1e8 entries.
@@ -90,9 +95,12 @@ class ImageWarping : public SnapshotHoming {
 
 // Min-warping: no single global ρ; per (α, ψ) each snapshot column takes its best current column over
 // the admissible distance ratios, D(α, ψ) = Σ_n min_ρ (S_n − C(φ_{α,ψ,ρ}(θ_n)))², and (α*, ψ*) minimises
-// D. Reported: ssd = D(α*, ψ*); distance_ratio = the single ρ of the grid that minimises the ordinary
-// warping SSD at (α*, ψ*) (a 1-D refit: columns near θ = α or α + π, where the warp does not depend on
-// ρ, cannot bias it, unlike a median of the column-wise choices, whose ties fall on ρ = 0).
+// D. Columns are single pixels, so C is scaled with the snapshot's mean and variance (not its own): then
+// the true hypothesis reproduces the snapshot's grey levels. Reported: ssd = D(α*, ψ*); distance_ratio =
+// the ρ of the grid that maximises the ImageWarping objective at (α*, ψ*) (a 1-D refit: columns near
+// θ = α or α + π, where the warp does not depend on ρ, cannot bias it, unlike a median of the column-wise
+// choices, whose ties fall on ρ = 0). With one-pixel columns min-warping fits wrong hypotheses more
+// easily than warping: on rendered 72-px views it is less accurate (see test_warping.cpp).
 class MinWarping : public SnapshotHoming {
  public:
   // Throws InvalidArgument for pixels < 2, invalid options or tables beyond 1e8 entries.
