@@ -71,7 +71,9 @@ add_library(view_graph_nav_core
   src/experiments/metrics.cpp
   src/experiments/spiral.cpp
   src/experiments/spiral_run.cpp
-  src/experiments/trajectory_io.cpp)
+  src/experiments/trajectory_io.cpp
+  # The nodes' option parsers read YAML only (no ROS include), so vgn and the unit tests share them.
+  src/ros/node_options.cpp)
 target_include_directories(view_graph_nav_core PUBLIC include)
 target_include_directories(view_graph_nav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(view_graph_nav_core PUBLIC box2d::box2d yaml-cpp ${OpenCV_LIBS} Ceres::ceres)
@@ -84,7 +86,6 @@ add_library(view_graph_nav_ros
   src/ros/conversions.cpp
   src/ros/graph_mapper_node.cpp
   src/ros/homing_node.cpp
-  src/ros/node_options.cpp
   src/ros/odometry_node.cpp
   src/ros/panorama_renderer_node.cpp
   src/ros/param_loader.cpp
@@ -103,6 +104,8 @@ endforeach()
 
 add_executable(vgn src/tools/vgn.cpp)
 target_link_libraries(vgn view_graph_nav_core CLI11::CLI11)
+# Default config folder for subcommands that read the shipped node configs (overridable with --config).
+target_compile_definitions(vgn PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(vgn PRIVATE ${VGN_WARNINGS})
 
 catkin_install_python(PROGRAMS scripts/static_frame.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -119,6 +122,8 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   set(VGN_UNIT_TESTS
     atomic_file
+    catchment
+    combined_homing
     configuration_files
     diff_drive
     embedding
@@ -126,10 +131,13 @@ if(CATKIN_ENABLE_TESTING)
     figures
     geometry
     graph_mapper
+    homing_trial
     metrics
     motion_model
+    obstacle_avoidance
     panorama_renderer
     path_integrator
+    polar_move
     pose_graph
     ray_caster
     relaxation

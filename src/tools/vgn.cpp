@@ -13,11 +13,14 @@
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/random.h"
+#include "view_graph_nav/core/yaml_params.h"
+#include "view_graph_nav/experiments/catchment.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
+#include "view_graph_nav/ros/node_options.h"
 #include "view_graph_nav/sim/arena.h"
 #include "view_graph_nav/sim/robot_description.h"
 #include "view_graph_nav/vision/panorama_renderer.h"
@@ -158,6 +161,60 @@ int optimize(const std::string& in, const std::string& method, const std::string
   return 0;
 }
 
+// Homing trial options from the shipped node configs, so that in-process trials behave like the nodes.
+vgn::HomingTrialOptions trialOptionsFromConfig(const std::string& config_dir, const std::string& robot_file) {
+  YAML::Node homing = vgn::loadYamlFile(config_dir + "/homing.yaml");
+  homing["robot_file"] = robot_file;
+  homing["motion_model"] = vgn::loadYamlFile(config_dir + "/odometry.yaml");
+  const vgn::HomingNodeOptions h = vgn::parseHomingNodeOptions(homing, config_dir + "/homing.yaml");
+  YAML::Node odometry = vgn::loadYamlFile(config_dir + "/odometry.yaml");
+  odometry["robot_file"] = robot_file;
+  const vgn::OdometryOptions o = vgn::parseOdometryOptions(odometry, config_dir + "/odometry.yaml");
+  vgn::HomingTrialOptions trial;
+  trial.homing = h.homing;
+  trial.method = h.method;
+  trial.warping = h.warping;
+  trial.control_rate_hz = h.control_rate_hz;
+  trial.odometry = o.integrator;
+  return trial;
+}
+
+int catchment(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
+              const std::vector<double>& place, int places, std::uint64_t seed, double spacing, double radius,
+              const std::string& out_folder) {
+  const vgn::Arena arena = vgn::loadArena(arena_file);
+  const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
+  vgn::CatchmentOptions options;
+  options.trial = trialOptionsFromConfig(config_dir, robot_file);
+  options.grid_spacing_m = spacing;
+  options.grid_radius_m = radius;
+  std::vector<vgn::Pose2> targets;
+  if (place.size() == 3) {
+    targets.push_back({place[0], place[1], vgn::degToRad(place[2])});
+  } else {
+    targets = vgn::randomFreePlaces(arena, places, 0.10, seed, robot.drive.body_radius_m);
+  }
+  vgn::makeDirectories(out_folder);
+  std::vector<vgn::CatchmentResult> results;
+  for (std::size_t i = 0; i < targets.size(); ++i) {
+    options.place = targets[i];
+    const vgn::CatchmentResult r = vgn::measureCatchment(arena, robot, options, seed + i);
+    char folder[32];
+    std::snprintf(folder, sizeof(folder), "/place_%02zu", i);
+    vgn::writeCatchmentResults(r, out_folder + folder);
+    std::printf("place %zu at (%.2f, %.2f): C %.0f cm^2, H in C %.2f, U radius %.1f cm, success %.2f, %.1f s\n", i,
+                targets[i].x, targets[i].y, 1e4 * r.catchment_area_m2, r.share_of_h_in_c,
+                100.0 * r.uncertainty_radius_m, r.success_rate, r.wall_time_s);
+    std::fflush(stdout);
+    results.push_back(r);
+  }
+  vgn::writeFileAtomically(out_folder + "/table.csv", vgn::catchmentTableCsv(results));
+  const std::string table = vgn::catchmentTableMarkdown(results);
+  vgn::writeFileAtomically(out_folder + "/table.md", table);
+  std::printf("\n%s\nwrote %s/table.csv, table.md and place_*/\n", table.c_str(), out_folder.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -210,12 +267,37 @@ int main(int argc, char** argv) {
   opt->add_option("--ground-truth", truth_file, "pose graph with the true poses (errors after rigid alignment)");
   opt->add_option("--max-sweeps", max_sweeps, "triplet-relax: maximum number of sweeps over all nodes");
 
+  std::string config_dir = std::string(VGN_SOURCE_DIR) + "/config";
+  std::vector<double> place;
+  int places = 10;
+  double grid_spacing = 0.10;
+  double grid_radius = 0.80;
+  std::string catchment_out = "vgn_catchment";
+  std::string catchment_robot = config_dir + "/robot.yaml";
+  std::string catchment_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  std::uint64_t catchment_seed = 1;
+  auto* catch_cmd = app.add_subcommand("catchment", "catchment area, homing range, region of uncertainty (eqs 2, 5-7)");
+  catch_cmd->add_option("--arena", catchment_arena, "arena YAML file");
+  catch_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
+  catch_cmd->add_option("--config", config_dir, "folder with homing.yaml and odometry.yaml");
+  catch_cmd->add_option("--place", place, "x_m y_m theta_deg of the snapshot (default: --places random ones)")
+      ->expected(3);
+  catch_cmd->add_option("--places", places, "number of random snapshot places");
+  catch_cmd->add_option("--seed", catchment_seed, "seed of places, start headings and noise");
+  catch_cmd->add_option("--grid-spacing", grid_spacing, "start grid spacing in metres");
+  catch_cmd->add_option("--grid-radius", grid_radius, "start grid radius in metres");
+  catch_cmd->add_option("--out", catchment_out, "result folder");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check) return checkArena(arena_path, robot_radius);
     if (*generate) return generateArena(gen, seed, out);
     if (*rend) return render(arena_path, robot_file, pose, seed, noise, out_folder);
     if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps);
+    if (*catch_cmd) {
+      return catchment(catchment_arena, catchment_robot, config_dir, place, places, catchment_seed, grid_spacing,
+                       grid_radius, catchment_out);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 1;
