@@ -4,6 +4,7 @@
 // binary for comparison, and the portable 4-wide kernel next to the run-time dispatched one (AVX2 + FMA
 // on x86-64 CPUs that have it). Inputs: snapshot/current pairs rendered in the cluttered 300 × 300 cm
 // arena, 20 cm apart, seeded.
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -12,6 +13,8 @@
 #include <benchmark/benchmark.h>
 
 #include "view_graph_nav/core/geometry.h"
+#include "view_graph_nav/experiments/homing_trial.h"
+#include "view_graph_nav/sim/robot_description.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/sim/arena.h"
 #include "view_graph_nav/vision/panorama_renderer.h"
@@ -100,3 +103,37 @@ BENCHMARK_TEMPLATE(BM_Construct, ImageWarping)
 }  // namespace vgn
 
 BENCHMARK_MAIN();
+
+// ---------------------------------------------------------------------------------------------------
+// A whole in-process homing trial (experiments/homing_trial.h): physics at 100 Hz, control at 20 Hz,
+// snapshots on demand, image warping with the default grid, from starts 20 cm and 60 cm from a
+// snapshot place in the open centre of the default arena, in varying directions (at 60 cm part of the
+// starts lie outside the catchment area and fail after their 40 estimates or 3 avoidance episodes).
+namespace {
+
+void BM_HomingTrial(benchmark::State& state) {
+  const std::string config = std::string(VGN_SOURCE_DIR) + "/config";
+  const vgn::Arena arena = vgn::loadArena(config + "/arenas/cluttered_300x300.yaml");
+  const vgn::RobotDescription robot = vgn::loadRobotDescription(config + "/robot.yaml");
+  const vgn::HomingTrialRunner runner(arena, robot, vgn::HomingTrialOptions{});
+  const vgn::Pose2 home{0.1, 0.1, 0.3};
+  const double distance = static_cast<double>(state.range(0)) / 100.0;
+  const vgn::HomingTarget target{home, runner.recordSnapshot(home, 1)};
+  std::uint64_t seed = 1;
+  int successes = 0;
+  int trials = 0;
+  double iterations = 0.0;
+  for (auto _ : state) {
+    const double a = 0.7 * static_cast<double>(seed);
+    const vgn::Pose2 start{home.x + distance * std::cos(a), home.y + distance * std::sin(a), -a};
+    const vgn::HomingTrialResult r = runner.run(target, start, seed++);
+    successes += r.success ? 1 : 0;
+    iterations += r.iterations;
+    ++trials;
+  }
+  state.counters["success_rate"] = static_cast<double>(successes) / std::max(1, trials);
+  state.counters["iterations"] = iterations / std::max(1, trials);
+}
+BENCHMARK(BM_HomingTrial)->Arg(20)->Arg(60)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
