@@ -40,6 +40,7 @@ catkin_package(
 add_library(view_graph_nav_core
   src/core/atomic_file.cpp
   src/core/geometry.cpp
+  src/core/validation.cpp
   src/core/yaml_params.cpp
   src/sim/arena.cpp
   src/sim/ray_caster.cpp
@@ -72,6 +73,7 @@ add_library(view_graph_nav_core
   src/experiments/spiral.cpp
   src/experiments/spiral_run.cpp
   src/experiments/trajectory_io.cpp
+  src/experiments/trajectory_reconstruction.cpp
   # The nodes' option parsers read YAML only (no ROS include), so vgn and the unit tests share them.
   src/ros/node_options.cpp)
 target_include_directories(view_graph_nav_core PUBLIC include)
@@ -148,6 +150,7 @@ if(CATKIN_ENABLE_TESTING)
     synthetic_graph
     arena
     trajectory_io
+    trajectory_reconstruction
     view_graph
     view_graph_io
     warping

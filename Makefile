@@ -47,6 +47,9 @@ test: build
 	cmake --build $(BUILD_DIR) --target tests -- -j$(JOBS)
 	$(ROS_ENV) && cmake --build $(BUILD_DIR) --target run_tests -- -j1 || true
 	$(ROS_ENV) && catkin_test_results $(BUILD_DIR)/test_results --all | tail -n 25
+	@$(ROS_ENV) && catkin_test_results $(BUILD_DIR)/test_results | awk '/^Summary:/ { \
+	    gsub(",", ""); t = $$2; e = $$4; f = $$6; s = $$8; \
+	    printf "tests: %d passed, %d failed, %d skipped\n", t - e - f - s, e + f, s }'
 	@$(ROS_ENV) && catkin_test_results $(BUILD_DIR)/test_results > /dev/null
 
 demo: build

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
-#include <sstream>
 #include <utility>
 
 #include <opencv2/imgproc.hpp>
@@ -13,6 +12,7 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
@@ -20,26 +20,6 @@
 namespace vgn {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-void requirePositive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("CatchmentOptions: ") + field +
-                          ": expected a positive finite number, got " + num(value));
-  }
-}
-
-void requireNonNegative(const char* field, double value) {
-  if (!std::isfinite(value) || value < 0.0) {
-    throw InvalidArgument(std::string("CatchmentOptions: ") + field +
-                          ": expected a non-negative finite number, got " + num(value));
-  }
-}
 
 // Lattice points place + (i, j)·spacing within `radius` of the place, row by row.
 std::vector<Eigen::Vector2d> latticeDisc(const Eigen::Vector2d& centre, double spacing, double radius) {
@@ -83,19 +63,19 @@ void CatchmentOptions::validate() const {
     throw InvalidArgument("CatchmentOptions: place: expected a finite pose");
   }
   trial.validate();
-  requirePositive("grid_spacing_m", grid_spacing_m);
-  requireNonNegative("grid_radius_m", grid_radius_m);
-  requireNonNegative("start_clearance_m", start_clearance_m);
-  requirePositive("success_radius_m", success_radius_m);
+  requirePositive("CatchmentOptions", "grid_spacing_m", grid_spacing_m);
+  requireNonNegative("CatchmentOptions", "grid_radius_m", grid_radius_m);
+  requireNonNegative("CatchmentOptions", "start_clearance_m", start_clearance_m);
+  requirePositive("CatchmentOptions", "success_radius_m", success_radius_m);
   if (!std::isfinite(homing_range_threshold) || homing_range_threshold < -1.0 ||
       homing_range_threshold > 1.0) {
     throw InvalidArgument("CatchmentOptions: homing_range_threshold: expected an NCC in [-1, 1], got " +
-                          num(homing_range_threshold));
+                          formatNumber(homing_range_threshold));
   }
-  requireNonNegative("homing_range_spacing_m", homing_range_spacing_m);
-  requirePositive("uncertainty_spacing_m", uncertainty_spacing_m);
-  requireNonNegative("uncertainty_radius_m", uncertainty_radius_m);
-  requirePositive("liv_step_m", liv_step_m);
+  requireNonNegative("CatchmentOptions", "homing_range_spacing_m", homing_range_spacing_m);
+  requirePositive("CatchmentOptions", "uncertainty_spacing_m", uncertainty_spacing_m);
+  requireNonNegative("CatchmentOptions", "uncertainty_radius_m", uncertainty_radius_m);
+  requirePositive("CatchmentOptions", "liv_step_m", liv_step_m);
   if (distance_bin_edges_m.size() == 1) {
     throw InvalidArgument(
         "CatchmentOptions: distance_bin_edges_m: expected none (the default) or at least two "
@@ -105,7 +85,7 @@ void CatchmentOptions::validate() const {
     const double e = distance_bin_edges_m[i];
     if (!std::isfinite(e) || e < 0.0 || (i > 0 && !(e > distance_bin_edges_m[i - 1]))) {
       throw InvalidArgument("CatchmentOptions: distance_bin_edges_m[" + std::to_string(i) +
-                            "]: expected non-negative, strictly increasing edges, got " + num(e));
+                            "]: expected non-negative, strictly increasing edges, got " + formatNumber(e));
     }
   }
 }
@@ -116,8 +96,8 @@ CatchmentResult measureCatchment(const Arena& arena, const RobotDescription& rob
   options.validate();
   const double body = robot.drive.body_radius_m;
   if (!poseFree(arena, options.place.position(), body)) {
-    throw InvalidArgument("measureCatchment: place (" + num(options.place.x) + ", " + num(options.place.y) +
-                          ") is not free for the robot's disc");
+    throw InvalidArgument("measureCatchment: place (" + formatNumber(options.place.x) + ", " +
+                          formatNumber(options.place.y) + ") is not free for the robot's disc");
   }
   const HomingTrialRunner runner(arena, robot, options.trial);
   const double rho_zero = options.trial.homing.success_distance_ratio + 1e-12;
@@ -420,7 +400,8 @@ std::vector<Pose2> randomFreePlaces(const Arena& arena, int count, double cleara
   }
   if (static_cast<int>(places.size()) < count) {
     throw InvalidArgument("randomFreePlaces: found only " + std::to_string(places.size()) + " of " +
-                          std::to_string(count) + " free places with clearance " + num(clearance_m) + " m");
+                          std::to_string(count) + " free places with clearance " + formatNumber(clearance_m) +
+                          " m");
   }
   return places;
 }

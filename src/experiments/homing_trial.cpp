@@ -2,28 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/motion/wheel_odometry.h"
 
 namespace vgn {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-void requirePositive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("HomingTrialOptions: ") + field +
-                          ": expected a positive finite number, got " + num(value));
-  }
-}
 
 // Simulation steps per period of a rate (at least one).
 long stepsPer(double rate_hz, double step_s) { return std::max(1L, std::lround(1.0 / (rate_hz * step_s))); }
@@ -35,22 +22,22 @@ void HomingTrialOptions::validate() const {
   simulation.validate();
   odometry.validate();
   warping.validate();
-  requirePositive("control_rate_hz", control_rate_hz);
-  requirePositive("snapshot_rate_hz", snapshot_rate_hz);
+  requirePositive("HomingTrialOptions", "control_rate_hz", control_rate_hz);
+  requirePositive("HomingTrialOptions", "snapshot_rate_hz", snapshot_rate_hz);
   if (control_rate_hz * simulation.step_s > 1.0 + 1e-9) {
     throw InvalidArgument(
         "HomingTrialOptions: control_rate_hz: expected at most 1 / simulation.step_s, got " +
-        num(control_rate_hz));
+        formatNumber(control_rate_hz));
   }
   if (snapshot_rate_hz * simulation.step_s > 1.0 + 1e-9) {
     throw InvalidArgument(
         "HomingTrialOptions: snapshot_rate_hz: expected at most 1 / simulation.step_s, got " +
-        num(snapshot_rate_hz));
+        formatNumber(snapshot_rate_hz));
   }
-  requirePositive("max_duration_s", max_duration_s);
+  requirePositive("HomingTrialOptions", "max_duration_s", max_duration_s);
   if (!std::isfinite(path_sample_s) || path_sample_s < 0.0) {
     throw InvalidArgument("HomingTrialOptions: path_sample_s: expected a non-negative number, got " +
-                          num(path_sample_s));
+                          formatNumber(path_sample_s));
   }
 }
 
@@ -77,8 +64,8 @@ HomingTrialResult HomingTrialRunner::run(const HomingTarget& target, const Pose2
   Simulation sim(arena_, robot_, sim_options);
   std::string why;
   if (!sim.setPose(start, &why)) {
-    throw InvalidArgument("HomingTrialRunner::run: start pose (" + num(start.x) + ", " + num(start.y) +
-                          ") is not free: " + why);
+    throw InvalidArgument("HomingTrialRunner::run: start pose (" + formatNumber(start.x) + ", " +
+                          formatNumber(start.y) + ") is not free: " + why);
   }
   WheelOdometry odometry(robot_.drive, options_.odometry);
   CombinedHoming controller(robot_.ir.sensors, homing_, options_.homing, rng.childSeed());
@@ -135,7 +122,7 @@ HomingTrialResult HomingTrialRunner::run(const HomingTarget& target, const Pose2
   result.success = status.state == HomingState::kSucceeded;
   result.reason = status.reason;
   result.message = result.timed_out
-                       ? "trial ended by max_duration_s after " + num(options_.max_duration_s) + " s"
+                       ? "trial ended by max_duration_s after " + formatNumber(options_.max_duration_s) + " s"
                        : status.message;
   result.iterations = status.iterations;
   result.avoidance_episodes = status.avoidance_episodes;

@@ -150,10 +150,41 @@ void requireRecord(const ReconstructionRecord& record) {
   }
 }
 
+// The position objective (eq. 10) is invariant to rotation, its gauge (x_0 and y_1 held) is not the heading
+// gauge (φ_0 held, eq. 18): rotate the positions about node 0 by the angle that best agrees with the measured
+// relation directions in the frame of the solved headings, δ = arg Σ |Δx| exp(i(φ_from + ∠Δx − ∠(x_to − x_from))).
+void alignPositionGauge(const std::vector<PoseRelation>& relations, std::vector<Pose2>* poses) {
+  double c = 0.0, s = 0.0;
+  for (const PoseRelation& r : relations) {
+    const Eigen::Vector2d t = r.delta.position();
+    const Eigen::Vector2d e = (*poses)[r.to].position() - (*poses)[r.from].position();
+    if (t.norm() < 1e-9 || e.norm() < 1e-9) continue;
+    const double diff = wrapAngle((*poses)[r.from].theta + std::atan2(t.y(), t.x()) - std::atan2(e.y(), e.x()));
+    c += t.norm() * std::cos(diff);
+    s += t.norm() * std::sin(diff);
+  }
+  if (std::hypot(c, s) < 1e-12) return;
+  const Eigen::Matrix2d rot = rotation(std::atan2(s, c));
+  const Eigen::Vector2d origin = (*poses)[0].position();
+  for (Pose2& p : *poses) {
+    const Eigen::Vector2d q = origin + rot * (p.position() - origin);
+    p.x = q.x();
+    p.y = q.y();
+  }
+}
+
+// Mean of λ·R over vision measurements (−1 when there are none or it is 0: no reference).
+double meanDistance(const std::vector<VisionMeasurement>& measurements, const std::vector<double>& radii) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i < measurements.size(); ++i) sum += measurements[i].lambda * radii[i];
+  return measurements.empty() || !(sum > 0.0) ? -1.0 : sum / static_cast<double>(measurements.size());
+}
+
 // Builds a view graph at the initial poses, adds the measurements, solves eqs 10 and 18.
 std::vector<Pose2> solveOptimised(const ReconstructionRecord& record, const std::vector<Pose2>& initial,
                                   const std::vector<TripletMeasurement>& triplets,
-                                  const std::vector<HeadingMeasurement>& headings, SolveReport* report) {
+                                  const std::vector<HeadingMeasurement>& headings,
+                                  const std::vector<PoseRelation>& relations, SolveReport* report) {
   ViewGraph graph;
   for (std::size_t i = 0; i < record.nodes.size(); ++i) {
     graph.addNode(Snapshot{}, initial[i], record.nodes[i].odometry_pose);
@@ -163,6 +194,7 @@ std::vector<Pose2> solveOptimised(const ReconstructionRecord& record, const std:
   *report = solveTripletBatch(&graph, record.options.embedding);
   std::vector<Pose2> out;
   for (const ViewNode& node : graph.nodes()) out.push_back(node.pose);
+  alignPositionGauge(relations, &out);
   return out;
 }
 
@@ -395,8 +427,8 @@ std::optional<double> linkLandmarkRadius(const std::vector<ScaledEdge>& edges, N
   return sum / count;
 }
 
-PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m,
-                            const ReconstructionOptions& options) {
+PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m, const ReconstructionOptions& options,
+                            double reference_distance_m) {
   if (!(landmark_radius_m > 0.0) || !std::isfinite(landmark_radius_m)) {
     throw InvalidArgument("visionRelation: landmark radius must be positive, got " + num(landmark_radius_m) +
                           " for link (" + std::to_string(m.a) + ", " + std::to_string(m.b) + ")");
@@ -406,8 +438,9 @@ PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m
   r.from = m.a;
   r.to = m.b;
   r.delta = {d * std::cos(m.alpha_rad), d * std::sin(m.alpha_rad), wrapAngle(m.psi_rad)};
-  const double sigma_along = std::max(options.distance_sigma_fraction * d, options.min_position_sigma_m);
-  const double sigma_across = std::max(d * degToRad(options.bearing_sigma_deg), options.min_position_sigma_m);
+  const double d_sigma = reference_distance_m > 0.0 ? reference_distance_m : d;
+  const double sigma_along = std::max(options.distance_sigma_fraction * d_sigma, options.min_position_sigma_m);
+  const double sigma_across = std::max(d_sigma * degToRad(options.bearing_sigma_deg), options.min_position_sigma_m);
   const Eigen::Matrix2d rot = rotation(m.alpha_rad);
   const Eigen::Matrix2d polar = Eigen::Vector2d(sigma_along * sigma_along, sigma_across * sigma_across).asDiagonal();
   r.covariance = Eigen::Matrix3d::Zero();
@@ -507,11 +540,19 @@ ReconstructionResult reconstruct(const ReconstructionRecord& record, Reconstruct
     case ReconstructionCondition::kVisionOptimised: {  // b: eqs 10/18 on vision relations, global R
       std::vector<PoseRelation> relations = vision_chain;
       for (const VisionMeasurement& m : record.links) relations.push_back(visionRelation(m, o.landmark_radius_m, o));
+      if (o.vision_sigma_from_mean_distance) {
+        std::vector<VisionMeasurement> all = record.consecutive_vision;
+        all.insert(all.end(), record.links.begin(), record.links.end());
+        std::vector<double> radii(all.size(), o.landmark_radius_m);
+        const double mean_d = meanDistance(all, radii);
+        for (std::size_t r = 0; r < all.size(); ++r) relations[r] = visionRelation(all[r], o.landmark_radius_m, o, mean_d);
+      }
       const std::vector<TripletMeasurement> triplets = tripletsFromRelations(relations);
       const std::vector<HeadingMeasurement> headings = headingsFromRelations(relations);
       result.triplets = static_cast<int>(triplets.size());
       result.headings = static_cast<int>(headings.size());
-      result.estimate = solveOptimised(record, chainRelations(start, vision_chain), triplets, headings, &result.report);
+      result.estimate =
+          solveOptimised(record, chainRelations(start, vision_chain), triplets, headings, relations, &result.report);
       break;
     }
     case ReconstructionCondition::kCombinedOptimised: {  // d: odometry + vision links with local R (eq. 20)
@@ -521,9 +562,13 @@ ReconstructionResult reconstruct(const ReconstructionRecord& record, Reconstruct
       }
       std::vector<PoseRelation> relations = odometry_chain;
       for (const VisionMeasurement& m : record.links) {
-        const double r_ab = linkLandmarkRadius(scaled, m.a, m.b, o.min_lambda).value_or(o.landmark_radius_m);
-        result.link_landmark_radii_m.push_back(r_ab);
-        relations.push_back(visionRelation(m, r_ab, o));  // d_ab = λ_ab · R_ab
+        result.link_landmark_radii_m.push_back(
+            linkLandmarkRadius(scaled, m.a, m.b, o.min_lambda).value_or(o.landmark_radius_m));
+      }
+      const double reference_d =
+          o.vision_sigma_from_mean_distance ? meanDistance(record.links, result.link_landmark_radii_m) : -1.0;
+      for (std::size_t l = 0; l < record.links.size(); ++l) {  // d_ab = λ_ab · R_ab
+        relations.push_back(visionRelation(record.links[l], result.link_landmark_radii_m[l], o, reference_d));
       }
       // Pure-odometry triplets (i, i+1, i+2) come from the record, with the integrator's cross-covariance.
       // Links never join consecutive nodes, so a pair of consecutive relations is a pair of odometry legs.
@@ -534,7 +579,7 @@ ReconstructionResult reconstruct(const ReconstructionRecord& record, Reconstruct
       result.triplets = static_cast<int>(triplets.size());
       result.headings = static_cast<int>(headings.size());
       result.estimate =
-          solveOptimised(record, chainRelations(start, odometry_chain), triplets, headings, &result.report);
+          solveOptimised(record, chainRelations(start, odometry_chain), triplets, headings, relations, &result.report);
       break;
     }
   }

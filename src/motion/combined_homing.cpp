@@ -3,25 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
 namespace vgn {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-[[noreturn]] void refuse(const char* field, const std::string& expected, const std::string& got) {
-  throw InvalidArgument(std::string("CombinedHomingOptions: ") + field + ": expected " + expected + ", got " +
-                        got);
-}
 
 bool finitePose(const Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
 
@@ -72,34 +61,27 @@ const char* toString(HomingPhase phase) {
 }
 
 void CombinedHomingOptions::validate() const {
+  constexpr const char* kWhere = "CombinedHomingOptions";
   avoidance.validate();
   move.validate();
   relative_integrator.validate();
-  if (!std::isfinite(landmark_distance_m) || landmark_distance_m <= 0.0) {
-    refuse("landmark_distance_m", "a positive finite number", num(landmark_distance_m));
-  }
-  if (!std::isfinite(step_gain) || step_gain <= 0.0)
-    refuse("step_gain", "a positive finite number", num(step_gain));
-  if (!std::isfinite(max_step_m) || max_step_m <= 0.0) {
-    refuse("max_step_m", "a positive finite number", num(max_step_m));
-  }
+  requirePositive(kWhere, "landmark_distance_m", landmark_distance_m);
+  requirePositive(kWhere, "step_gain", step_gain);
+  requirePositive(kWhere, "max_step_m", max_step_m);
   if (!std::isfinite(success_distance_ratio) || success_distance_ratio < 0.0 ||
       success_distance_ratio >= 1.0) {
-    refuse("success_distance_ratio", "a number in [0, 1)", num(success_distance_ratio));
+    throwExpected(kWhere, "success_distance_ratio", "a number in [0, 1)",
+                  formatNumber(success_distance_ratio));
   }
-  if (success_iterations < 1) refuse("success_iterations", "at least 1", std::to_string(success_iterations));
+  requireAtLeast(kWhere, "success_iterations", success_iterations, 1);
   if (max_iterations < success_iterations) {
-    refuse("max_iterations", "at least success_iterations (" + std::to_string(success_iterations) + ")",
-           std::to_string(max_iterations));
+    throwExpected(kWhere, "max_iterations",
+                  "at least success_iterations (" + std::to_string(success_iterations) + ")",
+                  std::to_string(max_iterations));
   }
-  if (max_avoidance_episodes < 1) {
-    refuse("max_avoidance_episodes", "at least 1", std::to_string(max_avoidance_episodes));
-  }
-  if (!std::isfinite(settle_s) || settle_s < 0.0)
-    refuse("settle_s", "a non-negative finite number", num(settle_s));
-  if (!std::isfinite(snapshot_timeout_s) || snapshot_timeout_s <= 0.0) {
-    refuse("snapshot_timeout_s", "a positive finite number", num(snapshot_timeout_s));
-  }
+  requireAtLeast(kWhere, "max_avoidance_episodes", max_avoidance_episodes, 1);
+  requireNonNegative(kWhere, "settle_s", settle_s);
+  requirePositive(kWhere, "snapshot_timeout_s", snapshot_timeout_s);
 }
 
 BodyIncrement arcIncrementBetween(const Pose2& from, const Pose2& to) {
@@ -286,8 +268,8 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
       if (fresh) return processSnapshot(t_s, odom_pose, ir, *snapshot);
       if (t_s - awaiting_since_s_ > options_.snapshot_timeout_s) {
         fail(t_s, HomingFailure::kSnapshotTimeout,
-             "no snapshot stamped after " + num(snapshot_after_s_) + " s within " +
-                 num(options_.snapshot_timeout_s) + " s");
+             "no snapshot stamped after " + formatNumber(snapshot_after_s_) + " s within " +
+                 formatNumber(options_.snapshot_timeout_s) + " s");
       }
       return {};
     }
@@ -328,7 +310,8 @@ VelocityCommand CombinedHoming::processSnapshot(double t_s, const Pose2& odom_po
   if (status_.iterations >= options_.max_iterations) {
     fail(t_s, HomingFailure::kTooManyIterations,
          "no success after " + std::to_string(status_.iterations) + " iterations (last similarity " +
-             num(estimate.similarity) + ", distance ratio " + num(estimate.distance_ratio) + ")");
+             formatNumber(estimate.similarity) + ", distance ratio " + formatNumber(estimate.distance_ratio) +
+             ")");
     return {};
   }
   if (status_.zero_ratio_streak > 0) {

@@ -2,34 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 
 namespace vgn {
 
 namespace {
-
-std::string str(double value) {
-  std::ostringstream out;
-  out.precision(9);
-  out << value;
-  return out.str();
-}
-
-void requirePositive(const char* where, const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string(where) + ": " + field + " must be a positive finite number, got " +
-                          str(value));
-  }
-}
-
-void requireFinite(const char* where, const char* field, double value) {
-  if (!std::isfinite(value)) {
-    throw InvalidArgument(std::string(where) + ": " + field + " must be finite, got " + str(value));
-  }
-}
 
 // sin(x) / x, smooth through x = 0: below |x| = 1e-3 the Taylor series 1 - x²/6 + x⁴/120 is exact to
 // ~x⁶/5040 ≈ 2e-22, far below double precision, and avoids the 0/0 of the closed form.
@@ -45,19 +25,19 @@ double sinc(double x) {
 
 void DiffDriveGeometry::validate() const {
   const char* where = "DiffDriveGeometry";
-  requirePositive(where, "body_radius_m", body_radius_m);
-  requirePositive(where, "wheel_base_m", wheel_base_m);
-  requirePositive(where, "wheel_radius_m", wheel_radius_m);
-  requirePositive(where, "ticks_per_m", ticks_per_m);
-  requirePositive(where, "max_wheel_speed_m_per_s", max_wheel_speed_m_per_s);
-  requirePositive(where, "max_wheel_accel_m_per_s2", max_wheel_accel_m_per_s2);
+  mustBePositive(where, "body_radius_m", body_radius_m);
+  mustBePositive(where, "wheel_base_m", wheel_base_m);
+  mustBePositive(where, "wheel_radius_m", wheel_radius_m);
+  mustBePositive(where, "ticks_per_m", ticks_per_m);
+  mustBePositive(where, "max_wheel_speed_m_per_s", max_wheel_speed_m_per_s);
+  mustBePositive(where, "max_wheel_accel_m_per_s2", max_wheel_accel_m_per_s2);
 }
 
 WheelSpeeds wheelSpeedsFromTwist(double v_m_per_s, double omega_rad_per_s,
                                  const DiffDriveGeometry& geometry) {
   geometry.validate();
-  requireFinite("wheelSpeedsFromTwist", "v_m_per_s", v_m_per_s);
-  requireFinite("wheelSpeedsFromTwist", "omega_rad_per_s", omega_rad_per_s);
+  mustBeFinite("wheelSpeedsFromTwist", "v_m_per_s", v_m_per_s);
+  mustBeFinite("wheelSpeedsFromTwist", "omega_rad_per_s", omega_rad_per_s);
   // Notes §7: v = (l + r) / 2, ω = (r − l) / b.
   const double half_base = 0.5 * geometry.wheel_base_m;
   WheelSpeeds speeds;
@@ -74,17 +54,17 @@ WheelSpeeds wheelSpeedsFromTwist(double v_m_per_s, double omega_rad_per_s,
 }
 
 BodyIncrement bodyIncrementFromWheels(double left_m, double right_m, double wheel_base_m) {
-  requirePositive("bodyIncrementFromWheels", "wheel_base_m", wheel_base_m);
-  requireFinite("bodyIncrementFromWheels", "left_m", left_m);
-  requireFinite("bodyIncrementFromWheels", "right_m", right_m);
+  mustBePositive("bodyIncrementFromWheels", "wheel_base_m", wheel_base_m);
+  mustBeFinite("bodyIncrementFromWheels", "left_m", left_m);
+  mustBeFinite("bodyIncrementFromWheels", "right_m", right_m);
   return {0.5 * (left_m + right_m), (right_m - left_m) / wheel_base_m};
 }
 
 void wheelsFromBodyIncrement(const BodyIncrement& increment, double wheel_base_m, double* left_m,
                              double* right_m) {
-  requirePositive("wheelsFromBodyIncrement", "wheel_base_m", wheel_base_m);
-  requireFinite("wheelsFromBodyIncrement", "increment.ds_m", increment.ds_m);
-  requireFinite("wheelsFromBodyIncrement", "increment.dtheta_rad", increment.dtheta_rad);
+  mustBePositive("wheelsFromBodyIncrement", "wheel_base_m", wheel_base_m);
+  mustBeFinite("wheelsFromBodyIncrement", "increment.ds_m", increment.ds_m);
+  mustBeFinite("wheelsFromBodyIncrement", "increment.dtheta_rad", increment.dtheta_rad);
   if (left_m == nullptr || right_m == nullptr) {
     throw InvalidArgument("wheelsFromBodyIncrement: left_m and right_m must not be null");
   }
@@ -94,11 +74,11 @@ void wheelsFromBodyIncrement(const BodyIncrement& increment, double wheel_base_m
 }
 
 Pose2 integrateArc(const Pose2& pose, const BodyIncrement& increment) {
-  requireFinite("integrateArc", "pose.x", pose.x);
-  requireFinite("integrateArc", "pose.y", pose.y);
-  requireFinite("integrateArc", "pose.theta", pose.theta);
-  requireFinite("integrateArc", "increment.ds_m", increment.ds_m);
-  requireFinite("integrateArc", "increment.dtheta_rad", increment.dtheta_rad);
+  mustBeFinite("integrateArc", "pose.x", pose.x);
+  mustBeFinite("integrateArc", "pose.y", pose.y);
+  mustBeFinite("integrateArc", "pose.theta", pose.theta);
+  mustBeFinite("integrateArc", "increment.ds_m", increment.ds_m);
+  mustBeFinite("integrateArc", "increment.dtheta_rad", increment.dtheta_rad);
   // An arc of length ds turning by dθ has the chord 2·(ds/dθ)·sin(dθ/2) = ds·sinc(dθ/2), pointing along
   // the mean heading θ + dθ/2; sinc keeps it smooth down to the straight line at dθ = 0.
   const double half = 0.5 * increment.dtheta_rad;

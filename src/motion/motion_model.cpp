@@ -1,38 +1,25 @@
 #include "view_graph_nav/motion/motion_model.h"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 
 namespace vgn {
 
 namespace {
 
-std::string str(double value) {
-  std::ostringstream out;
-  out.precision(9);
-  out << value;
-  return out.str();
-}
-
-void requireFinite(const char* where, const char* field, double value) {
-  if (!std::isfinite(value)) {
-    throw InvalidArgument(std::string(where) + ": " + field + " must be finite, got " + str(value));
-  }
-}
-
 void requirePose(const char* where, const Pose2& pose) {
-  requireFinite(where, "pose.x", pose.x);
-  requireFinite(where, "pose.y", pose.y);
-  requireFinite(where, "pose.theta", pose.theta);
+  mustBeFinite(where, "pose.x", pose.x);
+  mustBeFinite(where, "pose.y", pose.y);
+  mustBeFinite(where, "pose.theta", pose.theta);
 }
 
 void requireIncrement(const char* where, const OdometryIncrement& increment) {
-  requireFinite(where, "increment.rot1_rad", increment.rot1_rad);
-  requireFinite(where, "increment.trans_m", increment.trans_m);
-  requireFinite(where, "increment.rot2_rad", increment.rot2_rad);
+  mustBeFinite(where, "increment.rot1_rad", increment.rot1_rad);
+  mustBeFinite(where, "increment.trans_m", increment.trans_m);
+  mustBeFinite(where, "increment.rot2_rad", increment.rot2_rad);
 }
 
 }  // namespace
@@ -40,21 +27,14 @@ void requireIncrement(const char* where, const OdometryIncrement& increment) {
 void OdometryMotionModel::validate() const {
   const double alphas[4] = {alpha1, alpha2, alpha3, alpha4};
   for (int i = 0; i < 4; ++i) {
-    if (!std::isfinite(alphas[i]) || alphas[i] < 0.0) {
-      throw InvalidArgument("OdometryMotionModel: alpha" + std::to_string(i + 1) +
-                            " must be a non-negative finite number, got " + str(alphas[i]));
-    }
+    mustBeNonNegative("OdometryMotionModel", ("alpha" + std::to_string(i + 1)).c_str(), alphas[i]);
   }
 }
 
 OdometryIncrement OdometryIncrement::between(const Pose2& from, const Pose2& to, double min_translation_m) {
   requirePose("OdometryIncrement::between (from)", from);
   requirePose("OdometryIncrement::between (to)", to);
-  if (!std::isfinite(min_translation_m) || min_translation_m < 0.0) {
-    throw InvalidArgument(
-        "OdometryIncrement::between: min_translation_m must be a non-negative finite number, got " +
-        str(min_translation_m));
-  }
+  mustBeNonNegative("OdometryIncrement::between", "min_translation_m", min_translation_m);
   // Notes §2: δr1 = atan2(Δy, Δx) − θ, δt = |Δ|, δr2 = Δθ − δr1 (δr1 = 0 for a tiny δt).
   const double dx = to.x - from.x;
   const double dy = to.y - from.y;
@@ -67,8 +47,8 @@ OdometryIncrement OdometryIncrement::between(const Pose2& from, const Pose2& to,
 }
 
 OdometryIncrement OdometryIncrement::fromMotion(const PolarMotion& motion) {
-  requireFinite("OdometryIncrement::fromMotion", "motion.turn_rad", motion.turn_rad);
-  requireFinite("OdometryIncrement::fromMotion", "motion.distance_m", motion.distance_m);
+  mustBeFinite("OdometryIncrement::fromMotion", "motion.turn_rad", motion.turn_rad);
+  mustBeFinite("OdometryIncrement::fromMotion", "motion.distance_m", motion.distance_m);
   // Notes §2: a paper motion decision (ρ, d) is δr1 = ρ, δt = d, δr2 = 0.
   OdometryIncrement increment;
   increment.rot1_rad = motion.turn_rad;

@@ -2,34 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 
 namespace vgn {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-void requireNonNegative(const char* field, double value) {
-  if (!std::isfinite(value) || value < 0.0) {
-    throw InvalidArgument(std::string("ObstacleAvoidanceOptions: ") + field +
-                          ": expected a non-negative finite number, got " + num(value));
-  }
-}
-
-void requirePositive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("ObstacleAvoidanceOptions: ") + field +
-                          ": expected a positive finite number, got " + num(value));
-  }
-}
 
 // Bits of the lookup key.
 constexpr int kFrontLeftBit = 1;
@@ -75,30 +55,26 @@ const char* toString(AvoidanceResponse response) {
 }
 
 void ObstacleAvoidanceOptions::validate() const {
-  requirePositive("trigger_threshold", trigger_threshold);
-  requireNonNegative("clear_threshold", clear_threshold);
-  if (clear_threshold > trigger_threshold) {
-    throw InvalidArgument("ObstacleAvoidanceOptions: clear_threshold: expected at most trigger_threshold (" +
-                          num(trigger_threshold) + "), got " + num(clear_threshold));
-  }
-  requirePositive("front_half_width_rad", front_half_width_rad);
-  requirePositive("rear_half_width_rad", rear_half_width_rad);
+  requirePositive("ObstacleAvoidanceOptions", "trigger_threshold", trigger_threshold);
+  requireNonNegative("ObstacleAvoidanceOptions", "clear_threshold", clear_threshold);
+  requireAtMost("ObstacleAvoidanceOptions", "clear_threshold", clear_threshold, "trigger_threshold",
+                trigger_threshold);
+  requirePositive("ObstacleAvoidanceOptions", "front_half_width_rad", front_half_width_rad);
+  requirePositive("ObstacleAvoidanceOptions", "rear_half_width_rad", rear_half_width_rad);
   if (front_half_width_rad + rear_half_width_rad > kPi) {
     throw InvalidArgument(
         "ObstacleAvoidanceOptions: front_half_width_rad + rear_half_width_rad: expected at most "
         "pi (the sectors would overlap), got " +
-        num(front_half_width_rad + rear_half_width_rad));
+        formatNumber(front_half_width_rad + rear_half_width_rad));
   }
-  requirePositive("back_off_speed_m_per_s", back_off_speed_m_per_s);
-  requireNonNegative("back_off_s", back_off_s);
-  requirePositive("turn_speed_rad_per_s", turn_speed_rad_per_s);
-  requirePositive("max_turn_s", max_turn_s);
-  requireNonNegative("extra_turn_min_s", extra_turn_min_s);
-  requireNonNegative("extra_turn_max_s", extra_turn_max_s);
-  if (extra_turn_max_s < extra_turn_min_s) {
-    throw InvalidArgument("ObstacleAvoidanceOptions: extra_turn_max_s: expected at least extra_turn_min_s (" +
-                          num(extra_turn_min_s) + "), got " + num(extra_turn_max_s));
-  }
+  requirePositive("ObstacleAvoidanceOptions", "back_off_speed_m_per_s", back_off_speed_m_per_s);
+  requireNonNegative("ObstacleAvoidanceOptions", "back_off_s", back_off_s);
+  requirePositive("ObstacleAvoidanceOptions", "turn_speed_rad_per_s", turn_speed_rad_per_s);
+  requirePositive("ObstacleAvoidanceOptions", "max_turn_s", max_turn_s);
+  requireNonNegative("ObstacleAvoidanceOptions", "extra_turn_min_s", extra_turn_min_s);
+  requireNonNegative("ObstacleAvoidanceOptions", "extra_turn_max_s", extra_turn_max_s);
+  requireAtLeast("ObstacleAvoidanceOptions", "extra_turn_max_s", extra_turn_max_s, "extra_turn_min_s",
+                 extra_turn_min_s);
 }
 
 IrSectors::IrSectors(const std::vector<IrSensorPlacement>& sensors, double front_half_width_rad,
@@ -109,7 +85,7 @@ IrSectors::IrSectors(const std::vector<IrSensorPlacement>& sensors, double front
       front_half_width_rad + rear_half_width_rad > kPi) {
     throw InvalidArgument(
         "IrSectors: expected positive front and rear half widths summing to at most pi, got " +
-        num(front_half_width_rad) + " and " + num(rear_half_width_rad));
+        formatNumber(front_half_width_rad) + " and " + formatNumber(rear_half_width_rad));
   }
   for (std::size_t i = 0; i < sensors.size(); ++i) {
     const IrSensorPlacement& s = sensors[i];

@@ -1,10 +1,10 @@
 #include "view_graph_nav/motion/path_integrator.h"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 
 namespace vgn {
 
@@ -21,13 +21,6 @@ constexpr double kSegmentMinTranslation_m = 1e-4;
 // e.g. five increments of 0.01 m close a 0.05 m segment despite rounding (0.01·5 < 0.05 in doubles).
 constexpr double kCloseTolerance = 1e-9;
 
-std::string str(double value) {
-  std::ostringstream out;
-  out.precision(9);
-  out << value;
-  return out.str();
-}
-
 // The rotate-translate-rotate decomposition of one segment (notes §2). A segment driven backwards
 // has atan2(Δy, Δx) − θ ≈ ±π, which the plain decomposition turns into two half turns and a rotation
 // variance of α1·π² per segment; it is written instead as a negative translation with |δr1| ≤ π/2.
@@ -43,23 +36,16 @@ OdometryIncrement segmentIncrement(const Pose2& start, const Pose2& end) {
   return increment;
 }
 
-void requirePositive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("PathIntegratorOptions: ") + field +
-                          " must be a positive finite number, got " + str(value));
-  }
-}
-
 }  // namespace
 
 void PathIntegratorOptions::validate() const {
   model.validate();
-  requirePositive("segment_length_m", segment_length_m);
-  requirePositive("segment_angle_rad", segment_angle_rad);
+  mustBePositive("PathIntegratorOptions", "segment_length_m", segment_length_m);
+  mustBePositive("PathIntegratorOptions", "segment_angle_rad", segment_angle_rad);
   // A segment's net turn is wrapped to (−π, π]; a longer segment could alias a full turn to none.
   if (segment_angle_rad > kPi) {
     throw InvalidArgument("PathIntegratorOptions: segment_angle_rad must be at most pi, got " +
-                          str(segment_angle_rad));
+                          formatNumber(segment_angle_rad));
   }
 }
 
@@ -70,8 +56,8 @@ PathIntegrator::PathIntegrator(const PathIntegratorOptions& options) : options_(
 
 void PathIntegrator::reset(const Pose2& pose, const Eigen::Matrix3d& covariance) {
   if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta)) {
-    throw InvalidArgument("PathIntegrator::reset: pose must be finite, got (" + str(pose.x) + ", " +
-                          str(pose.y) + ", " + str(pose.theta) + ")");
+    throw InvalidArgument("PathIntegrator::reset: pose must be finite, got (" + formatNumber(pose.x) + ", " +
+                          formatNumber(pose.y) + ", " + formatNumber(pose.theta) + ")");
   }
   if (!covariance.allFinite()) throw InvalidArgument("PathIntegrator::reset: covariance must be finite");
   pose_ = {pose.x, pose.y, wrapAngle(pose.theta)};
@@ -86,7 +72,8 @@ void PathIntegrator::reset(const Pose2& pose, const Eigen::Matrix3d& covariance)
 void PathIntegrator::addIncrement(const BodyIncrement& increment) {
   if (!std::isfinite(increment.ds_m) || !std::isfinite(increment.dtheta_rad)) {
     throw InvalidArgument("PathIntegrator::addIncrement: increment must be finite, got ds_m = " +
-                          str(increment.ds_m) + ", dtheta_rad = " + str(increment.dtheta_rad));
+                          formatNumber(increment.ds_m) + ", dtheta_rad = " +
+                          formatNumber(increment.dtheta_rad));
   }
   // The mean is integrated exactly, increment by increment; only the covariance uses segments.
   pose_ = integrateArc(pose_, increment);

@@ -2,41 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
 
 namespace vgn {
 
 namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-void requirePositive(const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    throw InvalidArgument(std::string("PolarMoveOptions: ") + field +
-                          ": expected a positive finite number, got " + num(value));
-  }
-}
-
-void requireNonNegative(const char* field, double value) {
-  if (!std::isfinite(value) || value < 0.0) {
-    throw InvalidArgument(std::string("PolarMoveOptions: ") + field +
-                          ": expected a non-negative finite number, got " + num(value));
-  }
-}
-
-void requireAtMost(const char* field, double value, const char* limit_field, double limit) {
-  if (value > limit) {
-    throw InvalidArgument(std::string("PolarMoveOptions: ") + field + ": expected at most " + limit_field +
-                          " (" + num(limit) + "), got " + num(value));
-  }
-}
 
 bool finitePose(const Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.theta); }
 
@@ -61,23 +34,23 @@ const char* toString(PolarMoveStatus status) {
 }
 
 void PolarMoveOptions::validate() const {
-  requirePositive("max_turn_speed_rad_per_s", max_turn_speed_rad_per_s);
-  requirePositive("min_turn_speed_rad_per_s", min_turn_speed_rad_per_s);
-  requireAtMost("min_turn_speed_rad_per_s", min_turn_speed_rad_per_s, "max_turn_speed_rad_per_s",
-                max_turn_speed_rad_per_s);
-  requirePositive("turn_gain_per_s", turn_gain_per_s);
-  requirePositive("heading_tolerance_rad", heading_tolerance_rad);
-  requirePositive("drive_speed_m_per_s", drive_speed_m_per_s);
-  requirePositive("min_drive_speed_m_per_s", min_drive_speed_m_per_s);
-  requireAtMost("min_drive_speed_m_per_s", min_drive_speed_m_per_s, "drive_speed_m_per_s",
+  requirePositive("PolarMoveOptions", "max_turn_speed_rad_per_s", max_turn_speed_rad_per_s);
+  requirePositive("PolarMoveOptions", "min_turn_speed_rad_per_s", min_turn_speed_rad_per_s);
+  requireAtMost("PolarMoveOptions", "min_turn_speed_rad_per_s", min_turn_speed_rad_per_s,
+                "max_turn_speed_rad_per_s", max_turn_speed_rad_per_s);
+  requirePositive("PolarMoveOptions", "turn_gain_per_s", turn_gain_per_s);
+  requirePositive("PolarMoveOptions", "heading_tolerance_rad", heading_tolerance_rad);
+  requirePositive("PolarMoveOptions", "drive_speed_m_per_s", drive_speed_m_per_s);
+  requirePositive("PolarMoveOptions", "min_drive_speed_m_per_s", min_drive_speed_m_per_s);
+  requireAtMost("PolarMoveOptions", "min_drive_speed_m_per_s", min_drive_speed_m_per_s, "drive_speed_m_per_s",
                 drive_speed_m_per_s);
-  requirePositive("drive_gain_per_s", drive_gain_per_s);
-  requireNonNegative("steer_gain_per_s", steer_gain_per_s);
-  requirePositive("lookahead_m", lookahead_m);
-  requirePositive("distance_tolerance_m", distance_tolerance_m);
-  requirePositive("obstacle_threshold", obstacle_threshold);
-  requirePositive("timeout_factor", timeout_factor);
-  requireNonNegative("timeout_margin_s", timeout_margin_s);
+  requirePositive("PolarMoveOptions", "drive_gain_per_s", drive_gain_per_s);
+  requireNonNegative("PolarMoveOptions", "steer_gain_per_s", steer_gain_per_s);
+  requirePositive("PolarMoveOptions", "lookahead_m", lookahead_m);
+  requirePositive("PolarMoveOptions", "distance_tolerance_m", distance_tolerance_m);
+  requirePositive("PolarMoveOptions", "obstacle_threshold", obstacle_threshold);
+  requirePositive("PolarMoveOptions", "timeout_factor", timeout_factor);
+  requireNonNegative("PolarMoveOptions", "timeout_margin_s", timeout_margin_s);
 }
 
 PolarMove::PolarMove(const IrSectors& sectors, const PolarMoveOptions& options)
@@ -89,7 +62,7 @@ void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& mot
   }
   if (!std::isfinite(motion.turn_rad) || !std::isfinite(motion.distance_m) || motion.distance_m < 0.0) {
     throw InvalidArgument("PolarMove::start: expected a finite turn and a non-negative distance, got (" +
-                          num(motion.turn_rad) + ", " + num(motion.distance_m) + ")");
+                          formatNumber(motion.turn_rad) + ", " + formatNumber(motion.distance_m) + ")");
   }
   motion_ = motion;
   origin_ = odom_pose.position();

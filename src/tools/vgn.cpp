@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "view_graph_nav/experiments/catchment.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/experiments/metrics.h"
+#include "view_graph_nav/experiments/trajectory_reconstruction.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
@@ -215,6 +217,58 @@ int catchment(const std::string& arena_file, const std::string& robot_file, cons
   return 0;
 }
 
+// The trajectory-reconstruction experiment of §5.1 (Figs 6-7): record the spiral once per seed, evaluate
+// the four conditions, write each seed's folder and a table over the seeds.
+int reconstruct(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
+                std::uint64_t first_seed, int seeds, const std::string& out_folder) {
+  const vgn::Arena arena = vgn::loadArena(arena_file);
+  const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
+  YAML::Node odometry = vgn::loadYamlFile(config_dir + "/odometry.yaml");
+  odometry["robot_file"] = robot_file;
+  vgn::ReconstructionOptions options;
+  options.integrator = vgn::parseOdometryOptions(odometry, config_dir + "/odometry.yaml").integrator;
+  vgn::makeDirectories(out_folder);
+  std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
+  std::map<std::string, std::vector<std::pair<double, double>>> per_condition;  // (rigid RMSE, scale)
+  char line[256];
+  for (int n = 0; n < seeds; ++n) {
+    const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(n);
+    const vgn::ReconstructionRecord record = vgn::recordSpiral(arena, robot, options, seed);
+    const std::vector<vgn::ReconstructionResult> results = vgn::reconstructAll(record);
+    std::snprintf(line, sizeof(line), "/seed_%02d", static_cast<int>(seed));
+    vgn::writeReconstructionResults(record, results, out_folder + line);
+    for (const vgn::ReconstructionResult& r : results) {
+      const std::string name = vgn::conditionName(r.condition);
+      std::snprintf(line, sizeof(line), "%lu,%s,%.3f,%.3f,%.4f,%.2f\n", static_cast<unsigned long>(seed),
+                    name.c_str(), 100.0 * r.rigid.position_rmse_m, 100.0 * r.similarity.position_rmse_m, r.scale,
+                    vgn::radToDeg(r.rigid.heading_rmse_rad));
+      csv += line;
+      per_condition[name].push_back({r.rigid.position_rmse_m, r.scale});
+    }
+  }
+  vgn::writeFileAtomically(out_folder + "/table.csv", csv);
+  std::printf("%-20s %22s %22s %24s\n", "condition", "rigid RMSE median cm", "rigid RMSE worst cm",
+              "scale median [min, max]");
+  for (const vgn::ReconstructionCondition c : vgn::allConditions()) {
+    auto v = per_condition[vgn::conditionName(c)];
+    std::vector<double> rmse;
+    std::vector<double> scale;
+    for (const auto& p : v) {
+      rmse.push_back(p.first);
+      scale.push_back(p.second);
+    }
+    std::sort(rmse.begin(), rmse.end());
+    std::sort(scale.begin(), scale.end());
+    auto median = [](const std::vector<double>& x) {
+      return x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]);
+    };
+    std::printf("%-20s %22.2f %22.2f %12.3f [%.3f, %.3f]\n", vgn::conditionName(c).c_str(), 100.0 * median(rmse),
+                100.0 * rmse.back(), median(scale), scale.front(), scale.back());
+  }
+  std::printf("wrote %s/table.csv and seed_*/ (fig7.png, table.csv, summary.yaml, TUM files)\n", out_folder.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -288,12 +342,28 @@ int main(int argc, char** argv) {
   catch_cmd->add_option("--grid-radius", grid_radius, "start grid radius in metres");
   catch_cmd->add_option("--out", catchment_out, "result folder");
 
+  std::string reconstruct_arena = config_dir + "/arenas/toyhouses_140x120.yaml";
+  std::string reconstruct_out = "vgn_reconstruct";
+  std::uint64_t reconstruct_seed = 1;
+  int reconstruct_seeds = 1;
+  auto* rec_cmd = app.add_subcommand("reconstruct", "trajectory reconstruction of section 5.1 (four conditions)");
+  rec_cmd->add_option("--arena", reconstruct_arena, "arena YAML file");
+  rec_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
+  rec_cmd->add_option("--config", config_dir, "folder with odometry.yaml");
+  rec_cmd->add_option("--seed", reconstruct_seed, "first seed");
+  rec_cmd->add_option("--seeds", reconstruct_seeds, "number of seeds (seed, seed + 1, ...)");
+  rec_cmd->add_option("--out", reconstruct_out, "result folder");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check) return checkArena(arena_path, robot_radius);
     if (*generate) return generateArena(gen, seed, out);
     if (*rend) return render(arena_path, robot_file, pose, seed, noise, out_folder);
     if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps);
+    if (*rec_cmd) {
+      return reconstruct(reconstruct_arena, catchment_robot, config_dir, reconstruct_seed, reconstruct_seeds,
+                         reconstruct_out);
+    }
     if (*catch_cmd) {
       return catchment(catchment_arena, catchment_robot, config_dir, place, places, catchment_seed, grid_spacing,
                        grid_radius, catchment_out);

@@ -61,6 +61,10 @@ struct ReconstructionOptions {
   double distance_sigma_fraction = 0.3;  // σ_d / d of a vision relation's distance
   double rotation_sigma_deg = 5.0;     // σ of a vision relation's rotation ψ
   double min_position_sigma_m = 0.005; // floor on the position standard deviations of a vision relation
+  // false: σ_d and the cross-track σ scale with each relation's own measured distance λR (the paper's
+  // "σ_d ≈ 30 %"); true: with the mean measured distance of the condition's vision relations, so that a
+  // relation measured short does not get more weight than one measured long (which shrinks the map).
+  bool vision_sigma_from_mean_distance = false;
   double min_lambda = 0.01;            // eq. 20: edges with a smaller λ do not give an R
 
   EmbeddingOptions embedding;
@@ -139,8 +143,10 @@ std::optional<double> linkLandmarkRadius(const std::vector<ScaledEdge>& edges, N
                                          double min_lambda);
 
 // The pose relation a → b of a vision measurement with landmark radius R: Δx = λR(cos α, sin α) in a's
-// frame, Δθ = ψ; covariance σ_d = fraction·d along, d·σ_β across (both floored), σ_ψ² for the heading.
-PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m, const ReconstructionOptions& options);
+// frame, Δθ = ψ; covariance σ_d = fraction·d along, d·σ_β across (both floored), σ_ψ² for the heading,
+// where d is reference_distance_m when positive and λR otherwise.
+PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m, const ReconstructionOptions& options,
+                            double reference_distance_m = -1.0);
 
 // Triplets from pose relations with independent errors: for every node j and every pair of relations
 // joining j to i and to k (i ≠ k, i < k), the triplet (i, j, k) with the covariance propagated through the
