@@ -166,4 +166,20 @@ SyntheticViewGraph makeGridViewGraph(const GridGraphOptions& options) {
   return g;
 }
 
+double maxPositionError(const ViewGraph& graph, const std::vector<Pose2>& truth) {
+  double e = 0.0;
+  for (int v = 0; v < graph.nodeCount(); ++v) {
+    e = std::max(e, (graph.node(v).pose.position() - truth[static_cast<std::size_t>(v)].position()).norm());
+  }
+  return e;
+}
+
+double maxHeadingError(const ViewGraph& graph, const std::vector<Pose2>& truth) {
+  double e = 0.0;
+  for (int v = 0; v < graph.nodeCount(); ++v) {
+    e = std::max(e, std::abs(wrapAngle(graph.node(v).pose.theta - truth[static_cast<std::size_t>(v)].theta)));
+  }
+  return e;
+}
+
 }  // namespace vgn

@@ -14,22 +14,6 @@
 namespace vgn {
 namespace {
 
-double maxPositionError(const ViewGraph& g, const std::vector<Pose2>& truth) {
-  double e = 0.0;
-  for (int v = 0; v < g.nodeCount(); ++v) {
-    e = std::max(e, (g.node(v).pose.position() - truth[static_cast<std::size_t>(v)].position()).norm());
-  }
-  return e;
-}
-
-double maxHeadingError(const ViewGraph& g, const std::vector<Pose2>& truth) {
-  double e = 0.0;
-  for (int v = 0; v < g.nodeCount(); ++v) {
-    e = std::max(e, std::abs(wrapAngle(g.node(v).pose.theta - truth[static_cast<std::size_t>(v)].theta)));
-  }
-  return e;
-}
-
 // The truth perturbed by σ_p in position and σ_θ in heading, except the gauge: P_0 (with φ_0) and y_1.
 std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta,
                              std::uint64_t seed) {

@@ -15,22 +15,6 @@
 namespace vgn {
 namespace {
 
-double maxPositionError(const ViewGraph& g, const std::vector<Pose2>& truth) {
-  double e = 0.0;
-  for (int v = 0; v < g.nodeCount(); ++v) {
-    e = std::max(e, (g.node(v).pose.position() - truth[static_cast<std::size_t>(v)].position()).norm());
-  }
-  return e;
-}
-
-double maxHeadingError(const ViewGraph& g, const std::vector<Pose2>& truth) {
-  double e = 0.0;
-  for (int v = 0; v < g.nodeCount(); ++v) {
-    e = std::max(e, std::abs(wrapAngle(g.node(v).pose.theta - truth[static_cast<std::size_t>(v)].theta)));
-  }
-  return e;
-}
-
 // RMS position error after the best rigid alignment to the truth (the embedding's gauge is arbitrary).
 double alignedRmsError(const ViewGraph& g, const std::vector<Pose2>& truth) {
   const int n = g.nodeCount();

@@ -53,6 +53,11 @@ struct SyntheticViewGraph {
 // Throws InvalidArgument for rows or cols < 2, a non-positive spacing or negative noise parameters.
 SyntheticViewGraph makeGridViewGraph(const GridGraphOptions& options);
 
+// The largest position and heading differences between the graph's node poses and `truth` (same
+// gauge), for tests and benchmarks that compare a solved embedding with its known configuration.
+double maxPositionError(const ViewGraph& graph, const std::vector<Pose2>& truth);
+double maxHeadingError(const ViewGraph& graph, const std::vector<Pose2>& truth);
+
 // Draws a zero-mean sample with the given covariance (symmetric positive semi-definite).
 Eigen::VectorXd sampleGaussian(const Eigen::MatrixXd& covariance, Random* rng);
 
