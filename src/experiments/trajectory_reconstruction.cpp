@@ -287,17 +287,7 @@ ReconstructionRecord recordSpiral(const Arena& arena, const RobotDescription& ro
     if (j == 0) return;
 
     // The leg j−1 → j with the paper's extra noise (footnote 6).
-    OdometryLeg leg;
-    leg.from = j - 1;
-    leg.to = j;
-    const Pose2 raw = from_previous.pose();
-    const double d = raw.position().norm();
-    const Eigen::Vector3d sigma(f * d, f * d, f * std::abs(raw.theta));
-    leg.noise_covariance = sigma.cwiseAbs2().asDiagonal();
-    leg.delta = {raw.x + odometry_noise.gaussian(sigma.x()), raw.y + odometry_noise.gaussian(sigma.y()),
-                 wrapAngle(raw.theta + odometry_noise.gaussian(sigma.z()))};
-    leg.covariance = from_previous.covariance() + leg.noise_covariance + 1e-10 * Eigen::Matrix3d::Identity();
-    leg.covariance = 0.5 * (leg.covariance + leg.covariance.transpose());
+    const OdometryLeg leg = noisyLeg(j - 1, j, from_previous.pose(), from_previous.covariance(), f, odometry_noise);
     record.odometry.push_back(leg);
 
     if (has_second) {
@@ -366,8 +356,17 @@ ReconstructionRecord recordSpiral(const Arena& arena, const RobotDescription& ro
                           " nodes were recorded (spiral too short for node_spacing_m?)");
   }
 
+  measureVision(&record, robot.camera.pixels);
+  return record;
+}
+
+void measureVision(ReconstructionRecord* record_ptr, int pixels) {
+  ReconstructionRecord& record = *record_ptr;
+  const ReconstructionOptions& options = record.options;
+  record.consecutive_vision.clear();
+  record.links.clear();
   // Vision: warping between stored snapshots, home = a, current = b.
-  const ImageWarping warping(robot.camera.pixels, options.warping);
+  const ImageWarping warping(pixels, options.warping);
   auto measure = [&](NodeId a, NodeId b) {
     const HomingEstimate e = warping.estimate(record.nodes[a].snapshot, record.nodes[b].snapshot);
     VisionMeasurement m;
@@ -398,7 +397,38 @@ ReconstructionRecord recordSpiral(const Arena& arena, const RobotDescription& ro
     }
     if (best >= 0 && best_distance < options.max_link_distance_m) record.links.push_back(measure(best, b));
   }
-  return record;
+}
+
+OdometryLeg noisyLeg(NodeId from, NodeId to, const Pose2& raw, const Eigen::Matrix3d& raw_covariance,
+                     double noise_fraction, Random& rng) {
+  OdometryLeg leg;
+  leg.from = from;
+  leg.to = to;
+  const double d = raw.position().norm();
+  const Eigen::Vector3d sigma(noise_fraction * d, noise_fraction * d, noise_fraction * std::abs(raw.theta));
+  leg.noise_covariance = sigma.cwiseAbs2().asDiagonal();
+  leg.delta = {raw.x + rng.gaussian(sigma.x()), raw.y + rng.gaussian(sigma.y()),
+               wrapAngle(raw.theta + rng.gaussian(sigma.z()))};
+  leg.covariance = raw_covariance + leg.noise_covariance + 1e-10 * Eigen::Matrix3d::Identity();
+  leg.covariance = 0.5 * (leg.covariance + leg.covariance.transpose());
+  return leg;
+}
+
+TripletMeasurement tripletFromLegs(const OdometryLeg& first, const OdometryLeg& second) {
+  if (first.to != second.from) throw InvalidArgument("tripletFromLegs: the legs do not share a node");
+  const PoseRelation r1 = legRelation(first), r2 = legRelation(second);
+  TripletMeasurement t;
+  t.i = first.from;
+  t.j = first.to;
+  t.k = second.to;
+  const Eigen::Vector4d x = tripletPositions(r1, r1.delta.vector(), r2, r2.delta.vector(), t.i, t.j);
+  t.x_j = x.head<2>();
+  t.x_k = x.tail<2>();
+  const Eigen::Matrix4d c =
+      propagateTripletCovariance(r1, first.covariance, r2, second.covariance, t.i, t.j) +
+      1e-10 * Eigen::Matrix4d::Identity();
+  t.covariance = 0.5 * (c + c.transpose());
+  return t;
 }
 
 // Eq. 20a.
@@ -516,6 +546,32 @@ const std::vector<ReconstructionCondition>& allConditions() {
   return all;
 }
 
+CombinedMeasurements combinedOptimisedMeasurements(const ReconstructionRecord& record) {
+  requireRecord(record);
+  const ReconstructionOptions& o = record.options;
+  const int n = static_cast<int>(record.nodes.size());
+  CombinedMeasurements out;
+  std::vector<ScaledEdge> scaled;
+  for (int i = 0; i + 1 < n; ++i) {
+    scaled.push_back({i, i + 1, record.odometry[i].distance_m(), record.consecutive_vision[i].lambda});
+    out.relations.push_back(legRelation(record.odometry[i]));
+  }
+  for (const VisionMeasurement& m : record.links) {
+    out.link_landmark_radii_m.push_back(linkLandmarkRadius(scaled, m.a, m.b, o.min_lambda).value_or(o.landmark_radius_m));
+  }
+  const double reference_d =
+      o.vision_sigma_from_mean_distance ? meanDistance(record.links, out.link_landmark_radii_m) : -1.0;
+  for (std::size_t l = 0; l < record.links.size(); ++l) {  // d_ab = λ_ab · R_ab
+    out.relations.push_back(visionRelation(record.links[l], out.link_landmark_radii_m[l], o, reference_d));
+  }
+  // Pure-odometry triplets (i, i+1, i+2) come from the record, with the integrator's cross-covariance.
+  // Links never join consecutive nodes, so a pair of consecutive relations is a pair of odometry legs.
+  out.link_triplets = tripletsFromRelations(
+      out.relations, [](NodeId i, NodeId j, NodeId k) { return std::abs(i - j) == 1 && std::abs(k - j) == 1; });
+  out.headings = headingsFromRelations(out.relations);
+  return out;
+}
+
 ReconstructionResult reconstruct(const ReconstructionRecord& record, ReconstructionCondition condition) {
   requireRecord(record);
   const ReconstructionOptions& o = record.options;
@@ -556,30 +612,14 @@ ReconstructionResult reconstruct(const ReconstructionRecord& record, Reconstruct
       break;
     }
     case ReconstructionCondition::kCombinedOptimised: {  // d: odometry + vision links with local R (eq. 20)
-      std::vector<ScaledEdge> scaled;
-      for (int i = 0; i + 1 < n; ++i) {
-        scaled.push_back({i, i + 1, record.odometry[i].distance_m(), record.consecutive_vision[i].lambda});
-      }
-      std::vector<PoseRelation> relations = odometry_chain;
-      for (const VisionMeasurement& m : record.links) {
-        result.link_landmark_radii_m.push_back(
-            linkLandmarkRadius(scaled, m.a, m.b, o.min_lambda).value_or(o.landmark_radius_m));
-      }
-      const double reference_d =
-          o.vision_sigma_from_mean_distance ? meanDistance(record.links, result.link_landmark_radii_m) : -1.0;
-      for (std::size_t l = 0; l < record.links.size(); ++l) {  // d_ab = λ_ab · R_ab
-        relations.push_back(visionRelation(record.links[l], result.link_landmark_radii_m[l], o, reference_d));
-      }
-      // Pure-odometry triplets (i, i+1, i+2) come from the record, with the integrator's cross-covariance.
-      // Links never join consecutive nodes, so a pair of consecutive relations is a pair of odometry legs.
-      std::vector<TripletMeasurement> triplets = tripletsFromRelations(
-          relations, [](NodeId i, NodeId j, NodeId k) { return std::abs(i - j) == 1 && std::abs(k - j) == 1; });
+      const CombinedMeasurements m = combinedOptimisedMeasurements(record);
+      result.link_landmark_radii_m = m.link_landmark_radii_m;
+      std::vector<TripletMeasurement> triplets = m.link_triplets;
       triplets.insert(triplets.end(), record.odometry_triplets.begin(), record.odometry_triplets.end());
-      const std::vector<HeadingMeasurement> headings = headingsFromRelations(relations);
       result.triplets = static_cast<int>(triplets.size());
-      result.headings = static_cast<int>(headings.size());
-      result.estimate =
-          solveOptimised(record, chainRelations(start, odometry_chain), triplets, headings, relations, &result.report);
+      result.headings = static_cast<int>(m.headings.size());
+      result.estimate = solveOptimised(record, chainRelations(start, odometry_chain), triplets, m.headings,
+                                       m.relations, &result.report);
       break;
     }
   }

@@ -430,3 +430,72 @@ TEST_F(RecordedSpiral, WritesTheResultFolder) {
 
 }  // namespace
 }  // namespace vgn
+
+namespace vgn {
+namespace {
+
+// Two independently measured legs (two `move` goals) composed into a triplet: positions by composition,
+// covariance against sampling the two legs.
+TEST(TripletFromLegs, PositionsComposeAndCovarianceMatchesSampling) {
+  OdometryLeg a;
+  a.from = 3;
+  a.to = 4;
+  a.delta = {0.09, 0.01, 0.4};
+  a.covariance = Eigen::Vector3d(4e-5, 9e-5, 2e-3).asDiagonal();
+  OdometryLeg b = a;
+  b.from = 4;
+  b.to = 5;
+  b.delta = {0.08, -0.02, 0.3};
+  const TripletMeasurement t = tripletFromLegs(a, b);
+  EXPECT_EQ(t.i, 3);
+  EXPECT_EQ(t.j, 4);
+  EXPECT_EQ(t.k, 5);
+  const Pose2 k = compose(a.delta, b.delta);
+  EXPECT_NEAR(t.x_j.x(), 0.09, 1e-12);
+  EXPECT_NEAR(t.x_k.x(), k.x, 1e-12);
+  EXPECT_NEAR(t.x_k.y(), k.y, 1e-12);
+  Random rng(17);
+  const int n = 40000;
+  Eigen::Matrix4d sum = Eigen::Matrix4d::Zero();
+  for (int s = 0; s < n; ++s) {
+    const Pose2 pa{a.delta.x + rng.gaussian(std::sqrt(a.covariance(0, 0))),
+                   a.delta.y + rng.gaussian(std::sqrt(a.covariance(1, 1))),
+                   a.delta.theta + rng.gaussian(std::sqrt(a.covariance(2, 2)))};
+    const Pose2 pb{b.delta.x + rng.gaussian(std::sqrt(b.covariance(0, 0))),
+                   b.delta.y + rng.gaussian(std::sqrt(b.covariance(1, 1))),
+                   b.delta.theta + rng.gaussian(std::sqrt(b.covariance(2, 2)))};
+    const Pose2 pk = compose(pa, pb);
+    Eigen::Vector4d d(pa.x - t.x_j.x(), pa.y - t.x_j.y(), pk.x - t.x_k.x(), pk.y - t.x_k.y());
+    sum += d * d.transpose();
+  }
+  const Eigen::Matrix4d sample = sum / n;
+  // First order vs sampled: the diagonal within 5 % (3.5 standard errors of a variance at N = 40 000 is
+  // 2.5 %, plus the small curvature of the composition at these noise levels).
+  for (int r = 0; r < 4; ++r) EXPECT_NEAR(sample(r, r), t.covariance(r, r), 0.05 * t.covariance(r, r)) << r;
+  // The cross-covariance of x_j and x_k is what the triplet objective needs (notes §3): present and right.
+  EXPECT_NEAR(sample(1, 3), t.covariance(1, 3), 0.05 * std::abs(t.covariance(1, 3)));
+  EXPECT_GT(std::abs(t.covariance(1, 3)), 0.5 * t.covariance(1, 1));
+  OdometryLeg c = b;
+  c.from = 7;
+  EXPECT_THROW(tripletFromLegs(a, c), InvalidArgument);
+}
+
+TEST(NoisyLeg, AddsThePapersNoiseAndItsCovariance) {
+  Random rng(3);
+  const Pose2 raw{0.1, 0.0, 0.2};
+  const Eigen::Matrix3d raw_cov = 1e-6 * Eigen::Matrix3d::Identity();
+  double sum_x2 = 0.0;
+  const int n = 20000;
+  OdometryLeg leg;
+  for (int s = 0; s < n; ++s) {
+    leg = noisyLeg(0, 1, raw, raw_cov, 0.1, rng);
+    sum_x2 += (leg.delta.x - raw.x) * (leg.delta.x - raw.x);
+  }
+  EXPECT_NEAR(leg.noise_covariance(0, 0), 1e-4, 1e-12);           // (0.1 · 0.1 m)²
+  EXPECT_NEAR(leg.covariance(0, 0), 1e-4 + 1e-6 + 1e-10, 1e-12);
+  EXPECT_NEAR(leg.noise_covariance(2, 2), 4e-4, 1e-12);           // (0.1 · 0.2 rad)²
+  EXPECT_NEAR(sum_x2 / n, 1e-4, 0.05e-4);
+}
+
+}  // namespace
+}  // namespace vgn

@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "view_graph_nav/core/geometry.h"
+#include "view_graph_nav/core/random.h"
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/view_graph.h"
@@ -126,6 +127,19 @@ struct ReconstructionRecord {
 ReconstructionRecord recordSpiral(const Arena& arena, const RobotDescription& robot,
                                   const ReconstructionOptions& options, std::uint64_t seed);
 
+// The vision part of a record from its nodes' snapshots: the warping between consecutive nodes and the
+// links to the previous turn (replaces record->consecutive_vision and record->links).
+void measureVision(ReconstructionRecord* record, int pixels);
+
+// An odometry leg from → to: `raw` and its covariance plus the paper's extra noise of footnote 6 (σ =
+// fraction·d on x and y, fraction·|Δθ| on θ), drawn from `rng`, with the covariance inflated by it.
+OdometryLeg noisyLeg(NodeId from, NodeId to, const Pose2& raw, const Eigen::Matrix3d& raw_covariance,
+                     double noise_fraction, Random& rng);
+
+// The triplet (i, j, k) of two consecutive legs i → j → k measured independently (e.g. two `move`
+// goals, each with its own relative path integrator), covariance propagated through the composition.
+TripletMeasurement tripletFromLegs(const OdometryLeg& first, const OdometryLeg& second);
+
 // Eq. 20a: R = d^odo / λ. Throws InvalidArgument unless d ≥ 0 and λ > 0 (both finite).
 double landmarkRadiusFromOdometry(double odometry_distance_m, double lambda);
 
@@ -173,6 +187,17 @@ struct ReconstructionResult {
   SolveReport report;           // optimised conditions only
   std::vector<double> link_landmark_radii_m;  // condition d: R_ab per link (record.links order)
 };
+
+// The measurements of condition d beyond the record's odometry triplets: the relations (odometry legs,
+// then the links with d_ab = λ_ab·R_ab of eq. 20b), the triplets that involve a link, the headings of all
+// relations, and R_ab per link (record.links order).
+struct CombinedMeasurements {
+  std::vector<PoseRelation> relations;
+  std::vector<TripletMeasurement> link_triplets;
+  std::vector<HeadingMeasurement> headings;
+  std::vector<double> link_landmark_radii_m;
+};
+CombinedMeasurements combinedOptimisedMeasurements(const ReconstructionRecord& record);
 
 // Builds and solves one condition from the record. Throws InvalidArgument on a malformed record.
 ReconstructionResult reconstruct(const ReconstructionRecord& record, ReconstructionCondition condition);
