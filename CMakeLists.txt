@@ -91,13 +91,14 @@ add_library(view_graph_nav_ros
   src/ros/odometry_node.cpp
   src/ros/panorama_renderer_node.cpp
   src/ros/param_loader.cpp
+  src/ros/reconstruction_driver_node.cpp
   src/ros/spiral_demo_node.cpp)
 target_include_directories(view_graph_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_core ${catkin_LIBRARIES})
 target_compile_options(view_graph_nav_ros PRIVATE ${VGN_WARNINGS})
 add_dependencies(view_graph_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
-set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper homing)
+set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper homing reconstruction_driver)
 foreach(node ${VGN_NODES})
   add_executable(${node} src/nodes/${node}_node.cpp)
   target_link_libraries(${node} view_graph_nav_ros)
@@ -171,6 +172,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/integration/malformed_arena.test DEPENDENCIES arena_sim)
   add_rostest(test/integration/mapper.test DEPENDENCIES graph_mapper)
   add_rostest(test/integration/homing.test DEPENDENCIES arena_sim panorama_renderer odometry homing)
+  add_rostest(test/integration/reconstruction.test
+    DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper reconstruction_driver)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

@@ -22,11 +22,12 @@ ROS_ENV := source $(DEVEL_DIR)/setup.bash
 CMAKE_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_DEVEL_PREFIX=$(DEVEL_DIR) \
               -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: help setup build test demo bench clean
+.PHONY: help setup build test demo spiral-demo bench clean
 
 help:
-	@echo "make demo     install what is missing, build, run the main job headless, print where its results are"
-	@echo "              (RVIZ=1: the same with rviz; SEED=N: another seed)"
+	@echo "make demo     install what is missing, build, run the main job headless (the trajectory reconstruction"
+	@echo "              of section 5.1 through the ROS nodes), print where its results are (RVIZ=1: with rviz; SEED=N)"
+	@echo "make spiral-demo  the foundation's demo: the spiral in the 300 x 300 arena, true vs odometry trajectory"
 	@echo "make test     install, build, run every gtest and rostest, print catkin_test_results (non-zero on failure)"
 	@echo "make build    install and build into build/"
 	@echo "make bench    build and run the benchmarks (Google Benchmark) under bench/"
@@ -54,11 +55,20 @@ test: build
 
 demo: build
 	@mkdir -p $(RESULTS_DIR)
-	$(ROS_ENV) && roslaunch --screen view_graph_nav demo.launch rviz:=$(if $(filter 1 true,$(RVIZ)),true,false) \
-	    seed:=$(SEED) output_dir:=$(RESULTS_DIR)/demo
+	$(ROS_ENV) && roslaunch --screen view_graph_nav trajectory_reconstruction.launch \
+	    rviz:=$(if $(filter 1 true,$(RVIZ)),true,false) seed:=$(SEED) output_dir:=$(RESULTS_DIR)/demo
 	@echo
-	@echo "demo results: $(RESULTS_DIR)/demo"
-	@cat $(RESULTS_DIR)/demo/summary.yaml
+	@echo "demo results: $(RESULTS_DIR)/demo (figure: fig7.png, table: table.csv, graph_mapper: mapper.yaml)"
+	@cat $(RESULTS_DIR)/demo/table.csv
+	@grep -E "^(rmse_rigid_cm|scale):" $(RESULTS_DIR)/demo/mapper.yaml | sed 's/^/graph_mapper /'
+
+spiral-demo: build
+	@mkdir -p $(RESULTS_DIR)
+	$(ROS_ENV) && roslaunch --screen view_graph_nav demo.launch rviz:=$(if $(filter 1 true,$(RVIZ)),true,false) \
+	    seed:=$(SEED) output_dir:=$(RESULTS_DIR)/spiral_demo
+	@echo
+	@echo "spiral demo results: $(RESULTS_DIR)/spiral_demo"
+	@cat $(RESULTS_DIR)/spiral_demo/summary.yaml
 
 bench: setup
 	cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS) -DVGN_BUILD_BENCHMARKS=ON > /dev/null

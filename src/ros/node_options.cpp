@@ -204,3 +204,47 @@ HomingNodeOptions parseHomingNodeOptions(const YAML::Node& node, const std::stri
 }
 
 }  // namespace vgn
+
+namespace vgn {
+
+ReconstructionDriverOptions parseReconstructionDriverOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"arena_file", "robot_file", "output_dir", "seed", "settle_s", "move_timeout_s",
+                                   "start_radius_m", "turn_spacing_m", "max_radius_m", "node_spacing_m",
+                                   "odometry_noise_fraction", "landmark_radius_m", "max_link_distance_m",
+                                   "motion_model"}));
+  ReconstructionDriverOptions o;
+  o.arena_file = r.requiredString("arena_file");
+  o.robot_file = r.requiredString("robot_file");
+  o.output_dir = r.requiredString("output_dir");
+  o.seed = parseSeed(r, o.seed);
+  o.settle_s = r.nonNegativeDouble("settle_s", o.settle_s);
+  o.move_timeout_s = r.positiveDouble("move_timeout_s", o.move_timeout_s);
+  ReconstructionOptions& e = o.experiment;
+  e.start_radius_m = r.positiveDouble("start_radius_m", e.start_radius_m);
+  e.turn_spacing_m = r.positiveDouble("turn_spacing_m", e.turn_spacing_m);
+  e.max_radius_m = r.positiveDouble("max_radius_m", e.max_radius_m);
+  e.node_spacing_m = r.positiveDouble("node_spacing_m", e.node_spacing_m);
+  e.odometry_noise_fraction = r.nonNegativeDouble("odometry_noise_fraction", e.odometry_noise_fraction);
+  e.landmark_radius_m = r.positiveDouble("landmark_radius_m", e.landmark_radius_m);
+  e.max_link_distance_m = r.positiveDouble("max_link_distance_m", e.max_link_distance_m);
+  if (r.has("motion_model")) {
+    const YamlReader m = r.child("motion_model");
+    OdometryMotionModel& model = e.integrator.model;
+    model.alpha1 = m.nonNegativeDouble("alpha1", model.alpha1);
+    model.alpha2 = m.nonNegativeDouble("alpha2", model.alpha2);
+    model.alpha3 = m.nonNegativeDouble("alpha3", model.alpha3);
+    model.alpha4 = m.nonNegativeDouble("alpha4", model.alpha4);
+    e.integrator.segment_length_m = m.positiveDouble("segment_length_m", e.integrator.segment_length_m);
+    e.integrator.segment_angle_rad =
+        degToRad(m.positiveDouble("segment_angle_deg", radToDeg(e.integrator.segment_angle_rad)));
+  }
+  try {
+    e.validate();
+  } catch (const InvalidArgument& ex) {
+    throw ConfigError(source + ": " + ex.what());
+  }
+  return o;
+}
+
+}  // namespace vgn

@@ -68,6 +68,11 @@ TEST(ConfigurationFiles, EveryShippedYamlLoads) {
       n["robot_file"] = kConfig + "/robot.yaml";
       n["motion_model"] = loadYamlFile(kConfig + "/odometry.yaml");  // as the launch file loads it
       EXPECT_NO_THROW(parseHomingNodeOptions(n, path));
+    } else if (name == "reconstruction_driver.yaml") {
+      YAML::Node n = withLaunchKeys(path);
+      n["arena_file"] = kConfig + "/arenas/toyhouses_140x120.yaml";
+      n["motion_model"] = loadYamlFile(kConfig + "/odometry.yaml");  // as the launch file loads it
+      EXPECT_NO_THROW(parseReconstructionDriverOptions(n, path));
     } else if (name == "graph_mapper.yaml") {
       EXPECT_NO_THROW(parseGraphMapperNodeOptions(loadYamlFile(path), path));
     } else {
