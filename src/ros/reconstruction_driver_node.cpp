@@ -76,7 +76,7 @@ void ReconstructionDriver::onSnapshot(const view_graph_nav::Snapshot& msg) {
 
 bool ReconstructionDriver::captureNode(const ros::Time& after, ReconstructionNode* node,
                                        Eigen::Matrix3d* odometry_covariance) {
-  const ros::Time deadline = ros::Time::now() + ros::Duration(10.0);
+  const ros::Time deadline = ros::Time::now() + ros::Duration(30.0);
   while (ros::ok() && ros::Time::now() < deadline) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -174,7 +174,10 @@ bool ReconstructionDriver::run() {
     }
     const ros::Time stopped = ros::Time::now() + ros::Duration(options_.settle_s);
     ros::Duration(options_.settle_s).sleep();
-    if (!captureNode(stopped, &node, &odometry_covariance)) return false;
+    if (!captureNode(stopped, &node, &odometry_covariance)) {
+      ROS_WARN("reconstruction_driver: stopping the spiral at node %zu", record.nodes.size());
+      break;
+    }
     const NodeId j = static_cast<NodeId>(record.nodes.size());
     record.true_path_m += (node.true_pose.position() - previous_true.position()).norm();
     previous_true = node.true_pose;
@@ -189,12 +192,17 @@ bool ReconstructionDriver::run() {
     const OdometryLeg leg =
         noisyLeg(j - 1, j, change, change_covariance, options_.experiment.odometry_noise_fraction, noise);
     record.odometry.push_back(leg);
-    if (!addNodeToMapper(node, odometry_covariance)) return false;
-    if (!addHeading({leg.from, leg.to, leg.delta.theta, leg.covariance(2, 2)})) return false;
+    if (!addNodeToMapper(node, odometry_covariance)) {  // keep the record and the mapper's ids in step
+      record.nodes.pop_back();
+      record.odometry.pop_back();
+      break;
+    }
+    // A refused measurement is logged (by callService) and left out; the experiment goes on.
+    addHeading({leg.from, leg.to, leg.delta.theta, leg.covariance(2, 2)});
     if (record.odometry.size() >= 2) {
       const TripletMeasurement t = tripletFromLegs(record.odometry[record.odometry.size() - 2], leg);
       record.odometry_triplets.push_back(t);
-      if (!addTriplet(t)) return false;
+      addTriplet(t);
     }
   }
   record.duration_s = record.nodes.back().t_s - record.nodes.front().t_s;
@@ -206,21 +214,29 @@ bool ReconstructionDriver::run() {
   // Vision links from the stored snapshots, then condition d's link measurements through the mapper.
   measureVision(&record, pixels_);
   const CombinedMeasurements d = combinedOptimisedMeasurements(record);
-  for (const TripletMeasurement& t : d.link_triplets) {
-    if (!addTriplet(t)) return false;
-  }
+  int refused = 0;
+  for (const TripletMeasurement& t : d.link_triplets) refused += addTriplet(t) ? 0 : 1;
   const std::size_t legs = record.odometry.size();
   for (std::size_t h = legs; h < d.headings.size(); ++h) {  // the legs' headings were sent already
-    if (!addHeading(d.headings[h])) return false;
+    refused += addHeading(d.headings[h]) ? 0 : 1;
   }
-  view_graph_nav::Optimize optimize;
-  optimize.request.method = "triplet-batch";
-  if (!callService("optimize", optimize)) return false;
-  view_graph_nav::GetGraph get;
-  if (!callService("get_graph", get)) return false;
-
+  if (refused > 0) ROS_WARN("reconstruction_driver: the mapper refused %d link measurements", refused);
   const std::vector<ReconstructionResult> results = reconstructAll(record);
   writeReconstructionResults(record, results, options_.output_dir);
+  for (const ReconstructionResult& r : results) {
+    ROS_INFO("reconstruction_driver: %-18s rigid RMSE %5.2f cm, similarity RMSE %5.2f cm, scale %.3f",
+             conditionName(r.condition).c_str(), 100.0 * r.rigid.position_rmse_m,
+             100.0 * r.similarity.position_rmse_m, r.scale);
+  }
+
+  view_graph_nav::Optimize optimize;
+  optimize.request.method = "triplet-batch";
+  view_graph_nav::GetGraph get;
+  if (!callService("optimize", optimize) || !callService("get_graph", get)) {
+    ROS_ERROR("reconstruction_driver: no solution from graph_mapper; the in-process results are in %s",
+              options_.output_dir.c_str());
+    return false;
+  }
 
   // The mapper's own solution of condition d, evaluated like the others.
   std::vector<Pose2> mapper_estimate;
@@ -245,11 +261,6 @@ bool ReconstructionDriver::run() {
   out << YAML::Key << "optimize" << YAML::Value << optimize.response.message << YAML::EndMap;
   writeFileAtomically(options_.output_dir + "/mapper.yaml", std::string(out.c_str()) + "\n");
 
-  for (const ReconstructionResult& r : results) {
-    ROS_INFO("reconstruction_driver: %-18s rigid RMSE %5.2f cm, similarity RMSE %5.2f cm, scale %.3f",
-             conditionName(r.condition).c_str(), 100.0 * r.rigid.position_rmse_m,
-             100.0 * r.similarity.position_rmse_m, r.scale);
-  }
   ROS_INFO("reconstruction_driver: %-18s rigid RMSE %5.2f cm, similarity RMSE %5.2f cm, scale %.3f", "graph_mapper",
            100.0 * rigid.position_rmse_m, 100.0 * similar.position_rmse_m, 1.0 / similar.alignment.scale);
   ROS_INFO("reconstruction_driver: %zu nodes, %zu links; results in %s", record.nodes.size(), record.links.size(),

@@ -220,14 +220,14 @@ int catchment(const std::string& arena_file, const std::string& robot_file, cons
 // The trajectory-reconstruction experiment of §5.1 (Figs 6-7): record the spiral once per seed, evaluate
 // the four conditions, write each seed's folder and a table over the seeds.
 int reconstruct(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
-                std::uint64_t first_seed, int seeds, bool sigma_from_mean, const std::string& out_folder) {
+                std::uint64_t first_seed, int seeds, bool per_relation_sigma, const std::string& out_folder) {
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
   YAML::Node odometry = vgn::loadYamlFile(config_dir + "/odometry.yaml");
   odometry["robot_file"] = robot_file;
   vgn::ReconstructionOptions options;
   options.integrator = vgn::parseOdometryOptions(odometry, config_dir + "/odometry.yaml").integrator;
-  options.vision_sigma_from_mean_distance = sigma_from_mean;
+  options.vision_sigma_from_mean_distance = !per_relation_sigma;
   vgn::makeDirectories(out_folder);
   std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
   std::map<std::string, std::vector<std::pair<double, double>>> per_condition;  // (rigid RMSE, scale)
@@ -354,9 +354,9 @@ int main(int argc, char** argv) {
   rec_cmd->add_option("--seed", reconstruct_seed, "first seed");
   rec_cmd->add_option("--seeds", reconstruct_seeds, "number of seeds (seed, seed + 1, ...)");
   rec_cmd->add_option("--out", reconstruct_out, "result folder");
-  bool sigma_from_mean = false;
-  rec_cmd->add_flag("--sigma-from-mean-distance", sigma_from_mean,
-                    "vision relations' distance sigma from the mean measured distance, not each one's own");
+  bool per_relation_sigma = false;
+  rec_cmd->add_flag("--per-relation-sigma", per_relation_sigma,
+                    "vision relations' distance sigma from each one's own measured distance, not the mean");
 
   CLI11_PARSE(app, argc, argv);
   try {
@@ -366,7 +366,7 @@ int main(int argc, char** argv) {
     if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps);
     if (*rec_cmd) {
       return reconstruct(reconstruct_arena, catchment_robot, config_dir, reconstruct_seed, reconstruct_seeds,
-                         sigma_from_mean, reconstruct_out);
+                         per_relation_sigma, reconstruct_out);
     }
     if (*catch_cmd) {
       return catchment(catchment_arena, catchment_robot, config_dir, place, places, catchment_seed, grid_spacing,

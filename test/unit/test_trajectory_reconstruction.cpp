@@ -362,9 +362,9 @@ TEST_F(RecordedSpiral, ConditionsOrderAsInThePaper) {
   EXPECT_GT(d.triplets, b.triplets / 2);
 }
 
-TEST_F(RecordedSpiral, MeanDistanceSigmasKeepTheOrdering) {
+TEST_F(RecordedSpiral, PerRelationDistanceSigmasKeepTheOrdering) {
   ReconstructionRecord variant = *record_;
-  variant.options.vision_sigma_from_mean_distance = true;
+  variant.options.vision_sigma_from_mean_distance = false;
   const ReconstructionResult c = reconstruct(variant, ReconstructionCondition::kCombinedChained);
   const ReconstructionResult d = reconstruct(variant, ReconstructionCondition::kCombinedOptimised);
   EXPECT_TRUE(d.report.converged);

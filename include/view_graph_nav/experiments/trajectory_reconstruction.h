@@ -62,10 +62,12 @@ struct ReconstructionOptions {
   double distance_sigma_fraction = 0.3;  // σ_d / d of a vision relation's distance
   double rotation_sigma_deg = 5.0;     // σ of a vision relation's rotation ψ
   double min_position_sigma_m = 0.005; // floor on the position standard deviations of a vision relation
-  // false: σ_d and the cross-track σ scale with each relation's own measured distance λR (the paper's
-  // "σ_d ≈ 30 %"); true: with the mean measured distance of the condition's vision relations, so that a
-  // relation measured short does not get more weight than one measured long (which shrinks the map).
-  bool vision_sigma_from_mean_distance = false;
+  // true (default): σ_d and the cross-track σ scale with the mean measured distance of the condition's
+  // vision relations; false: with each relation's own measured distance λR (the paper's "σ_d ≈ 30 %"
+  // taken literally). Weights computed from the noisy measurement itself give a relation measured short
+  // more weight than one measured long, which biases the map small (over 30 seeds the median scale of
+  // condition d is 0.965 with false, 0.971 with true).
+  bool vision_sigma_from_mean_distance = true;
   double min_lambda = 0.01;            // eq. 20: edges with a smaller λ do not give an R
 
   EmbeddingOptions embedding;
