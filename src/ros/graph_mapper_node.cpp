@@ -307,8 +307,12 @@ void GraphMapperNode::publishGraph(bool reloaded) {
           point(n.pose.position() + 0.06 * Eigen::Vector2d(std::cos(bearing), std::sin(bearing)), 0.005));
     }
   }
-  // An empty list is still published so that rviz drops what it showed before.
-  for (auto* m : {&nodes, &traversable, &blocked, &dead_ends}) markers.markers.push_back(*m);
+  // An empty list goes out as DELETE, so that rviz drops what it showed before (an ADD without points
+  // is an error in rviz).
+  for (auto* m : {&nodes, &traversable, &blocked, &dead_ends}) {
+    if (m->points.empty()) m->action = visualization_msgs::Marker::DELETE;
+    markers.markers.push_back(*m);
+  }
   markers_pub_.publish(markers);
 }
 

@@ -21,6 +21,18 @@ std::set<std::string> withIgnored(std::set<std::string> keys) {
   return keys;
 }
 
+// The motion-model keys shared by the odometry node's YAML and the sections loaded from it.
+void parseMotionModel(const YamlReader& r, PathIntegratorOptions* integrator) {
+  OdometryMotionModel& m = integrator->model;
+  m.alpha1 = r.nonNegativeDouble("alpha1", m.alpha1);
+  m.alpha2 = r.nonNegativeDouble("alpha2", m.alpha2);
+  m.alpha3 = r.nonNegativeDouble("alpha3", m.alpha3);
+  m.alpha4 = r.nonNegativeDouble("alpha4", m.alpha4);
+  integrator->segment_length_m = r.positiveDouble("segment_length_m", integrator->segment_length_m);
+  integrator->segment_angle_rad =
+      degToRad(r.positiveDouble("segment_angle_deg", radToDeg(integrator->segment_angle_rad)));
+}
+
 }  // namespace
 
 ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& source) {
@@ -71,14 +83,7 @@ OdometryOptions parseOdometryOptions(const YAML::Node& node, const std::string& 
                                    "max_plausible_wheel_speed_m_per_s"}));
   OdometryOptions o;
   o.robot_file = r.requiredString("robot_file");
-  OdometryMotionModel& m = o.integrator.model;
-  m.alpha1 = r.nonNegativeDouble("alpha1", m.alpha1);
-  m.alpha2 = r.nonNegativeDouble("alpha2", m.alpha2);
-  m.alpha3 = r.nonNegativeDouble("alpha3", m.alpha3);
-  m.alpha4 = r.nonNegativeDouble("alpha4", m.alpha4);
-  o.integrator.segment_length_m = r.positiveDouble("segment_length_m", o.integrator.segment_length_m);
-  o.integrator.segment_angle_rad =
-      degToRad(r.positiveDouble("segment_angle_deg", radToDeg(o.integrator.segment_angle_rad)));
+  parseMotionModel(r, &o.integrator);
   o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
   o.base_frame = r.optionalString("base_frame", o.base_frame);
   o.publish_tf = r.optionalBool("publish_tf", o.publish_tf);
@@ -183,17 +188,7 @@ HomingNodeOptions parseHomingNodeOptions(const YAML::Node& node, const std::stri
     h.avoidance.trigger_threshold = a.positiveDouble("trigger_threshold", h.avoidance.trigger_threshold);
     h.avoidance.clear_threshold = a.positiveDouble("clear_threshold", h.avoidance.clear_threshold);
   }
-  if (r.has("motion_model")) {
-    const YamlReader m = r.child("motion_model");
-    OdometryMotionModel& model = h.relative_integrator.model;
-    model.alpha1 = m.nonNegativeDouble("alpha1", model.alpha1);
-    model.alpha2 = m.nonNegativeDouble("alpha2", model.alpha2);
-    model.alpha3 = m.nonNegativeDouble("alpha3", model.alpha3);
-    model.alpha4 = m.nonNegativeDouble("alpha4", model.alpha4);
-    h.relative_integrator.segment_length_m = m.positiveDouble("segment_length_m", h.relative_integrator.segment_length_m);
-    h.relative_integrator.segment_angle_rad =
-        degToRad(m.positiveDouble("segment_angle_deg", radToDeg(h.relative_integrator.segment_angle_rad)));
-  }
+  if (r.has("motion_model")) parseMotionModel(r.child("motion_model"), &h.relative_integrator);
   try {
     o.warping.validate();
     h.validate();
@@ -228,17 +223,7 @@ ReconstructionDriverOptions parseReconstructionDriverOptions(const YAML::Node& n
   e.odometry_noise_fraction = r.nonNegativeDouble("odometry_noise_fraction", e.odometry_noise_fraction);
   e.landmark_radius_m = r.positiveDouble("landmark_radius_m", e.landmark_radius_m);
   e.max_link_distance_m = r.positiveDouble("max_link_distance_m", e.max_link_distance_m);
-  if (r.has("motion_model")) {
-    const YamlReader m = r.child("motion_model");
-    OdometryMotionModel& model = e.integrator.model;
-    model.alpha1 = m.nonNegativeDouble("alpha1", model.alpha1);
-    model.alpha2 = m.nonNegativeDouble("alpha2", model.alpha2);
-    model.alpha3 = m.nonNegativeDouble("alpha3", model.alpha3);
-    model.alpha4 = m.nonNegativeDouble("alpha4", model.alpha4);
-    e.integrator.segment_length_m = m.positiveDouble("segment_length_m", e.integrator.segment_length_m);
-    e.integrator.segment_angle_rad =
-        degToRad(m.positiveDouble("segment_angle_deg", radToDeg(e.integrator.segment_angle_rad)));
-  }
+  if (r.has("motion_model")) parseMotionModel(r.child("motion_model"), &e.integrator);
   try {
     e.validate();
   } catch (const InvalidArgument& ex) {
