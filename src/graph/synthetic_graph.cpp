@@ -182,4 +182,16 @@ double maxHeadingError(const ViewGraph& graph, const std::vector<Pose2>& truth) 
   return e;
 }
 
+std::vector<Pose2> perturbedPoses(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta,
+                                  std::uint64_t seed) {
+  Random rng(seed);
+  std::vector<Pose2> out = truth;
+  for (std::size_t v = 1; v < out.size(); ++v) {
+    out[v].x += rng.gaussian(sigma_p);
+    if (v > 1) out[v].y += rng.gaussian(sigma_p);
+    out[v].theta = wrapAngle(out[v].theta + rng.gaussian(sigma_theta));
+  }
+  return out;
+}
+
 }  // namespace vgn

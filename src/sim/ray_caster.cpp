@@ -1,6 +1,7 @@
 // Analytic horizontal ray casting: ray/circle by the quadratic, ray/convex polygon by Cyrus–Beck
 // clipping against the outward edge normals, ray/wall by the slab method on the arena rectangle.
 #include "view_graph_nav/sim/ray_caster.h"
+#include "view_graph_nav/sim/ray_clip.h"
 
 #include <algorithm>
 #include <cmath>
@@ -76,35 +77,21 @@ double RayCaster::enterObstacle(int i, const Eigen::Vector2d& origin, const Eige
   if (cc > 0.0 && (b >= 0.0 || b * b < cc)) return -1.0;  // outside the bounding circle and missing it
   if (cc > 0.0 && -b - std::sqrt(b * b - cc) > max_t) return -1.0;
 
-  // Cyrus–Beck: for a counter-clockwise outline the outward normal of edge v_k → v_k+1 is (e.y, −e.x);
-  // the ray point o + t·d is inside edge k's half-plane iff t·(n·d) <= n·(v_k − o).
+  // Cyrus–Beck against the counter-clockwise outline (outward normal of v_k → v_k+1 is (e.y, −e.x)).
   const std::vector<Eigen::Vector2d>& v = o.vertices_m;
   const std::size_t n = v.size();
-  double t_enter = -kInf;
-  double t_exit = kInf;
-  std::size_t enter_edge = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const Eigen::Vector2d e = v[(k + 1) % n] - v[k];
-    const Eigen::Vector2d normal(e.y(), -e.x());
-    const double num = normal.dot(v[k] - origin);
-    const double den = normal.dot(dir);
-    if (den == 0.0) {
-      if (num < 0.0) return -1.0;  // parallel to the edge and outside it
-      continue;
-    }
-    const double t = num / den;
-    if (den < 0.0) {
-      if (t > t_enter) {
-        t_enter = t;
-        enter_edge = k;
-      }
-    } else if (t < t_exit) {
-      t_exit = t;
-    }
-    if (t_enter > t_exit) return -1.0;
-  }
-  if (t_enter < -kBehindTolerance_m || t_enter > max_t) return -1.0;  // inside, behind or too far
-  t_enter = std::max(t_enter, 0.0);
+  int enter = 0;
+  const double t_enter = clipRayConvex(
+      origin, dir, static_cast<int>(n),
+      [&](int k, Eigen::Vector2d* start, Eigen::Vector2d* normal) {
+        const std::size_t kk = static_cast<std::size_t>(k);
+        const Eigen::Vector2d e = v[(kk + 1) % n] - v[kk];
+        *start = v[kk];
+        *normal = Eigen::Vector2d(e.y(), -e.x());
+      },
+      max_t, kBehindTolerance_m, &enter);
+  if (t_enter < 0.0) return -1.0;
+  const std::size_t enter_edge = static_cast<std::size_t>(enter);
   const std::vector<double>& arc = vertex_arc_m_[static_cast<std::size_t>(i)];
   const double along = (origin + t_enter * dir - v[enter_edge]).norm();
   *arc_length_m = std::min(arc[enter_edge] + along, arc[enter_edge + 1]);

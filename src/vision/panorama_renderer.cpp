@@ -9,6 +9,8 @@
 // the same floating-point operations on the rays they share; the tests allow 1e-9).
 #include "view_graph_nav/vision/panorama_renderer.h"
 
+#include "view_graph_nav/sim/ray_clip.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -315,30 +317,16 @@ double PanoramaRenderer::enterShape(int i, const Eigen::Vector2d& origin, const 
     }
   } else {
     // Cyrus–Beck clipping against the outward normals of the counter-clockwise outline.
-    double t_enter = -kInf;
-    double t_exit = kInf;
     int enter_edge = 0;
-    for (int k = 0; k < g.edge_count; ++k) {
-      const EdgeGeometry& e = edges_[g.first_edge + k];
-      const double nm = e.normal.dot(e.start - origin);
-      const double den = e.normal.dot(dir);
-      if (den == 0.0) {
-        if (nm < 0.0) return -1.0;  // parallel to the edge and outside it
-        continue;
-      }
-      const double tk = nm / den;
-      if (den < 0.0) {
-        if (tk > t_enter) {
-          t_enter = tk;
-          enter_edge = k;
-        }
-      } else if (tk < t_exit) {
-        t_exit = tk;
-      }
-      if (t_enter > t_exit) return -1.0;
-    }
-    if (t_enter < -kBehindTolerance_m || t_enter > max_t) return -1.0;  // inside, behind or too far
-    t = std::max(t_enter, 0.0);
+    t = clipRayConvex(
+        origin, dir, g.edge_count,
+        [&](int k, Eigen::Vector2d* start, Eigen::Vector2d* normal) {
+          const EdgeGeometry& e = edges_[g.first_edge + k];
+          *start = e.start;
+          *normal = e.normal;
+        },
+        max_t, kBehindTolerance_m, &enter_edge);
+    if (t < 0.0) return -1.0;
     if (g.surface.patterned()) {
       const EdgeGeometry& e = edges_[g.first_edge + enter_edge];
       arc = std::min(e.arc_start + (origin + t * dir - e.start).norm(), e.arc_end);

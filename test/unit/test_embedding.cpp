@@ -14,19 +14,6 @@
 namespace vgn {
 namespace {
 
-// The truth perturbed by σ_p in position and σ_θ in heading, except the gauge: P_0 (with φ_0) and y_1.
-std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta,
-                             std::uint64_t seed) {
-  Random rng(seed);
-  std::vector<Pose2> out = truth;
-  for (std::size_t v = 1; v < out.size(); ++v) {
-    out[v].x += rng.gaussian(sigma_p);
-    if (v > 1) out[v].y += rng.gaussian(sigma_p);
-    out[v].theta = wrapAngle(out[v].theta + rng.gaussian(sigma_theta));
-  }
-  return out;
-}
-
 SyntheticViewGraph noiseFreeGrid() {
   GridGraphOptions o;
   o.rows = 4;
@@ -38,7 +25,7 @@ SyntheticViewGraph noiseFreeGrid() {
 
 TEST(SolveTripletBatch, RecoversNoiseFreeGridFromPerturbedStart) {
   const SyntheticViewGraph s = noiseFreeGrid();
-  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.15, 0.3, 21));
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.15, 0.3, 21));
   ASSERT_GT(maxPositionError(g, s.truth), 0.1);
   const SolveReport r = solveTripletBatch(&g);
   EXPECT_TRUE(r.converged) << r.message;
@@ -55,7 +42,7 @@ TEST(SolveTripletBatch, KeepsTheGaugeAndReportsCeresCost) {
   o.cols = 3;
   o.seed = 8;
   const SyntheticViewGraph s = makeGridViewGraph(o);
-  std::vector<Pose2> start = perturbed(s.truth, 0.05, 0.1, 3);
+  std::vector<Pose2> start = perturbedPoses(s.truth, 0.05, 0.1, 3);
   start[0] = {0.2, -0.1, 0.4};  // a gauge that is not the origin is held where it is
   start[1].y = 0.05;
   ViewGraph g = s.makeGraph(start);
@@ -89,7 +76,7 @@ TEST(SolveTripletBatch, EmptyAndNullGraphs) {
 
 TEST(SolveSe2Batch, RecoversNoiseFreeGridFromPerturbedStart) {
   const SyntheticViewGraph s = noiseFreeGrid();
-  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.15, 0.3, 22));
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.15, 0.3, 22));
   const SolveReport r = solveSe2Batch(&g);
   EXPECT_TRUE(r.converged) << r.message;
   EXPECT_LT(maxPositionError(g, s.truth), 1e-6);
@@ -104,7 +91,7 @@ TEST(SolveSe2Batch, Chi2IsTwiceCeresCostAndAnglesAreWrapped) {
   o.seed = 9;
   o.cross_sigma_per_m = 0.08;  // anisotropic, rotated position covariances: U differs from L
   const SyntheticViewGraph s = makeGridViewGraph(o);
-  std::vector<Pose2> start = perturbed(s.truth, 0.05, 0.1, 4);
+  std::vector<Pose2> start = perturbedPoses(s.truth, 0.05, 0.1, 4);
   start[5].theta = 3.1;  // a start near the wrap
   ViewGraph g = s.makeGraph(start);
   const SolveReport r = solveSe2Batch(&g);

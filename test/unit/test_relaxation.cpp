@@ -41,18 +41,6 @@ double alignedRmsError(const ViewGraph& g, const std::vector<Pose2>& truth) {
   return std::sqrt(sum / n);
 }
 
-std::vector<Pose2> perturbed(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta,
-                             std::uint64_t seed) {
-  Random rng(seed);
-  std::vector<Pose2> out = truth;
-  for (std::size_t v = 1; v < out.size(); ++v) {
-    out[v].x += rng.gaussian(sigma_p);
-    if (v > 1) out[v].y += rng.gaussian(sigma_p);
-    out[v].theta = wrapAngle(out[v].theta + rng.gaussian(sigma_theta));
-  }
-  return out;
-}
-
 int lastNode(const TripletMeasurement& m) { return std::max(m.i, std::max(m.j, m.k)); }
 
 TEST(RelaxLocally, ClosedFormHeadingIsTheNumericalMinimum) {
@@ -107,7 +95,7 @@ TEST(RelaxLocally, GaugeNodeZeroNeverMovesAndNodeOneOnlyAlongX) {
   o.cols = 3;
   o.noise = false;
   const SyntheticViewGraph s = makeGridViewGraph(o);
-  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.1, 0.2, 1));
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.1, 0.2, 1));
   g.setPose(0, {0.3, 0.2, 0.1});
   g.setPose(1, {1.2, 0.4, 0.0});
   RelaxationOptions options;
@@ -134,7 +122,7 @@ TEST(RelaxLocally, NeverIncreasesTheObjectives) {
   o.cols = 5;
   o.seed = 3;
   const SyntheticViewGraph s = makeGridViewGraph(o);
-  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.2, 0.5, 2));
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.2, 0.5, 2));
   for (int round = 0; round < 3; ++round) {
     for (int v = 0; v < g.nodeCount(); ++v) {
       const double qp = positionObjective(g), qr = headingObjective(g);
@@ -154,7 +142,7 @@ TEST(RelaxLocally, RecoversNoiseFreeGridFromPerturbedStart) {
   o.noise = false;
   o.seed = 5;
   const SyntheticViewGraph s = makeGridViewGraph(o);
-  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.15, 0.3, 21));
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.15, 0.3, 21));
   RelaxationOptions options;
   options.move_threshold_m = 1e-10;
   options.heading_threshold_rad = 1e-10;
@@ -260,7 +248,7 @@ TEST(RelaxLocally, CapAndValidation) {
   o.rows = 4;
   o.cols = 4;
   const SyntheticViewGraph s = makeGridViewGraph(o);
-  ViewGraph g = s.makeGraph(perturbed(s.truth, 0.2, 0.3, 7));
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.2, 0.3, 7));
   RelaxationOptions options;
   options.max_node_updates = 3;
   const RelaxationReport r = relaxLocally(&g, 5, options);

@@ -58,6 +58,11 @@ SyntheticViewGraph makeGridViewGraph(const GridGraphOptions& options);
 double maxPositionError(const ViewGraph& graph, const std::vector<Pose2>& truth);
 double maxHeadingError(const ViewGraph& graph, const std::vector<Pose2>& truth);
 
+// The truth perturbed by σ_p in position and σ_θ in heading (seeded), except the gauge: P_0 (with φ_0)
+// and y_1 stay at the truth. An initial guess for solver tests.
+std::vector<Pose2> perturbedPoses(const std::vector<Pose2>& truth, double sigma_p, double sigma_theta,
+                                  std::uint64_t seed);
+
 // Draws a zero-mean sample with the given covariance (symmetric positive semi-definite).
 Eigen::VectorXd sampleGaussian(const Eigen::MatrixXd& covariance, Random* rng);
 
