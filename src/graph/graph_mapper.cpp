@@ -17,7 +17,8 @@ GraphMapper::GraphMapper(const GraphMapperOptions& options) : options_(options) 
 Pose2 GraphMapper::mapFromOdom() const {
   if (reference_ < 0 || !graph_.hasNode(reference_)) return map_from_odom_before_nodes_;
   const ViewNode& n = graph_.node(reference_);
-  return compose(n.pose, inverse(n.odometry_pose));
+  const Pose2 robot_in_map{n.pose.x, n.pose.y, wrapAngle(n.pose.theta + reference_offset_rad_)};
+  return compose(robot_in_map, inverse(reference_odometry_));
 }
 
 NodeId GraphMapper::addNode(const Snapshot& snapshot, const Pose2& odometry_pose,
@@ -33,7 +34,7 @@ NodeId GraphMapper::addNode(const Snapshot& snapshot, const Pose2& odometry_pose
   }
   const Pose2 initial = compose(mapFromOdom(), odometry_pose);
   const NodeId id = graph_.addNode(snapshot, initial, odometry_pose, odometry_covariance);
-  reference_ = id;
+  setReference(id);
   return id;
 }
 
@@ -118,12 +119,26 @@ void GraphMapper::save(const std::string& path) const { saveViewGraph(graph_, pa
 void GraphMapper::load(const std::string& path) {
   ViewGraph loaded = loadViewGraph(path);  // throws before anything changes
   graph_ = std::move(loaded);
-  reference_ = graph_.nodeCount() > 0 ? graph_.nodeCount() - 1 : -1;
+  reference_ = -1;
+  if (graph_.nodeCount() > 0) setReference(graph_.nodeCount() - 1);
 }
 
 void GraphMapper::setReference(NodeId node) {
   if (!graph_.hasNode(node)) throw InvalidArgument("unknown node id " + std::to_string(node));
   reference_ = node;
+  reference_odometry_ = graph_.node(node).odometry_pose;
+  reference_offset_rad_ = 0.0;
+}
+
+void GraphMapper::recalibrate(NodeId node, const Pose2& odometry_pose, double heading_offset_rad) {
+  if (!graph_.hasNode(node)) throw InvalidArgument("recalibrate: unknown node id " + std::to_string(node));
+  if (!std::isfinite(odometry_pose.x) || !std::isfinite(odometry_pose.y) || !std::isfinite(odometry_pose.theta) ||
+      !std::isfinite(heading_offset_rad)) {
+    throw InvalidArgument("recalibrate: odometry pose and heading offset must be finite");
+  }
+  reference_ = node;
+  reference_odometry_ = odometry_pose;
+  reference_offset_rad_ = wrapAngle(heading_offset_rad);
 }
 
 int GraphMapper::measurementsOn(NodeId a, NodeId b) const {

@@ -54,8 +54,15 @@ class GraphMapper {
   // current graph stays.
   void load(const std::string& path);
 
-  // The robot is at node `node` (after a successful homing trial): recalibrate there.
+  // Recalibrates at node `node` as recorded: the robot stood at the node's odometry pose with the
+  // node's recording heading.
   void setReference(NodeId node);
+  // The robot stands at node `node` now (a homing trial to it succeeded) with odometry pose
+  // `odometry_pose` and heading offset υ (eq. 15) against the node's snapshot: its map pose is the
+  // node's position with heading φ_node + υ, so map → odom = (x_n, y_n, φ_n + υ) ⊕ odometry_pose⁻¹ from
+  // now on (and follows the node when the graph moves it). Throws InvalidArgument on an unknown id or
+  // a non-finite value.
+  void recalibrate(NodeId node, const Pose2& odometry_pose, double heading_offset_rad);
   NodeId reference() const { return reference_; }
   // map → odom from the reference node (identity before the first node).
   Pose2 mapFromOdom() const;
@@ -71,6 +78,8 @@ class GraphMapper {
   GraphMapperOptions options_;
   ViewGraph graph_;
   NodeId reference_ = -1;
+  Pose2 reference_odometry_;          // the odometry pose at the reference node
+  double reference_offset_rad_ = 0.0; // υ there
   Pose2 map_from_odom_before_nodes_;
 };
 

@@ -1,0 +1,245 @@
+// The exploration planner of the paper's §4 (Fig. 4): route learning, route integration and route
+// following, as one decision-maker that is told each step's outcome. It never drives the robot itself:
+// it asks an executor for one request at a time — a polar move p = (turn, distance), optionally
+// watched (every new view is shown to the planner, which may stop the move), or a combined homing trial
+// to a node (Fig. 2) with the metric vector from the embedding — and writes the measurements into the
+// mapper (MapperClient). The in-process runner (experiments/exploration_run) and the explorer node drive
+// the same class, so the two make the same decisions given the same outcomes; same seed, same outcomes →
+// same decisions, bit for bit.
+//
+// Relative pose relations (DESIGN "Relative pose relations"): the planner keeps one relative path
+// integrator, reset at every node the robot stands at and fed with the odometry poses it is shown (the
+// single-arc increment between consecutive poses, as the homing node does); it spans a whole leg, moves
+// and homing trials alike. At a node the robot's heading differs from the node's recording heading by υ
+// (eq. 15, from the homing trial; 0 at a node just recorded): a leg from node i (offset υ_i) that ends at
+// node j (offset υ_j) with relative motion (p, Δθ) gives
+//     ΔP_ij = (R(υ_i)·p, υ_i + Δθ − υ_j),   Δω_ij = υ_i + Δθ − υ_j        (eqs 9 and 16, notes §5)
+// with the covariance rotated by R(υ_i) and the heading variance increased by the variances of both υ;
+// two consecutive legs h → i → j give the triplet (h, i, j) (tripletFromLegs), a leg that returns to
+// where the previous one started the go-and-return triplet {h, i, h}.
+//
+// Route learning: from an extendable node the robot drives into the bisector of its largest open angle
+// (open_angle.h) for at most d_max; a new node is recorded beyond d_min when the view's dissimilarity to
+// the leg's start node, 1 − d_corr (eq. 4), exceeds a threshold, and always at d_max; then the robot turns
+// by β = 85° and continues (always the same sign). An obstacle before the next node is recorded becomes a
+// dead-end edge at the start node (map-frame bearing of the leg) and the robot homes back to it.
+// Route integration: while a watched move runs, the view is compared with the snapshots of the nodes in
+// the focus region (Mahalanobis distance² of the predicted position under the leg's covariance, plus a
+// base radius); a similar one stops the move and starts a homing trial to that node: on success the two
+// nodes are linked (loop closure) and the robot is recalibrated there; on failure the edge is marked
+// non-traversable and the robot re-localises (the mapper's localize in a region that widens with every
+// attempt; after max_localize_attempts it reports `lost` and ends).
+// Route following: at a node that cannot be extended, an exploration step is drawn (close a loop /
+// extend / verify a non-edge or dead end / refine, with the configured probabilities), a supporting node
+// is drawn from the focus subgraph (nodes within focus_hops edges), and the route to it is planned by
+// Dijkstra with the number of measurements on an edge as its weight (§4: measurements spread evenly);
+// each hop is a homing trial with the metric vector from the embedding, and every arrival adds a
+// measurement and recalibrates. Exploration ends when no extendable node is left in reach, or at the
+// node or time budget.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "view_graph_nav/core/geometry.h"
+#include "view_graph_nav/core/random.h"
+#include "view_graph_nav/core/yaml_params.h"
+#include "view_graph_nav/exploration/mapper_client.h"
+#include "view_graph_nav/graph/view_graph.h"
+#include "view_graph_nav/motion/path_integrator.h"
+#include "view_graph_nav/vision/snapshot.h"
+
+namespace vgn {
+
+struct ExplorationOptions {
+  // Route learning (§4; notes §6/§7).
+  double min_node_distance_m = 0.12;         // d_min
+  double max_node_distance_m = 0.30;         // d_max
+  double dissimilarity_threshold = 0.08;     // 1 − d_corr to the leg's start node that records a node beyond d_min
+  double turn_after_node_rad = degToRad(85.0);  // β of Fig. 5b, always counter-clockwise
+  double extendable_angle_rad = degToRad(100.0);  // largest open angle that makes a node extendable
+  double min_leg_gap_rad = degToRad(40.0);   // a β-turned leg must keep this much from the node's other bearings
+  int max_extensions_per_node = 6;
+  // Route integration.
+  double recognition_similarity = 0.92;      // d_corr to a focus node that starts a homing trial
+  double recognition_margin = 0.01;          // and it must beat the start node's d_corr by this much
+  double min_recognition_distance_m = 0.06;  // leg length before views are compared with other nodes
+  double focus_mahalanobis2 = 5.99;          // 95 % region of the leg covariance (2 dof)
+  double focus_base_radius_m = 0.20;
+  // Re-localisation.
+  double localize_similarity = 0.85;
+  int max_localize_attempts = 4;             // the region's radius doubles with every attempt
+  // Route following.
+  int focus_hops = 4;
+  double p_close_loop = 0.3;
+  double p_extend = 0.4;
+  double p_verify = 0.1;
+  double p_refine = 0.2;
+  double loop_distance_m = 0.35;             // close-loop steps: unlinked nodes at most this far apart
+  double refine_angle_rad = degToRad(70.0);  // refine steps: nodes with an open angle at least this large
+  // Measurement noise beyond the path integrator.
+  double heading_offset_variance_rad2 = degToRad(5.0) * degToRad(5.0) / 12.0;  // υ, pixel quantisation
+  PathIntegratorOptions relative_integrator;  // the odometry node's motion model
+  // Budgets (0 = none).
+  int max_nodes = 0;
+  double max_time_s = 0.0;                   // since start()
+
+  // Throws InvalidArgument naming the first offending field (d_min > d_max, probabilities that do not
+  // sum to 1, negative budgets, …).
+  void validate() const;
+};
+
+// Keys as the fields above, angles in degrees (`…_deg` instead of `…_rad`), the integrator as
+// relative_integrator: {alpha1..alpha4, segment_length_m, segment_angle_deg}; unknown keys refused.
+ExplorationOptions parseExplorationOptions(const YamlReader& reader);
+
+enum class ExplorationStep { kNone, kStart, kExtend, kCloseLoop, kVerify, kRefine, kReturn, kFollow, kRelocalize };
+const char* toString(ExplorationStep step);
+
+// One request to the executor.
+struct ExplorationRequest {
+  enum class Type { kMove, kHome, kFinished };
+  Type type = Type::kFinished;
+  PolarMotion move;    // kMove
+  bool watch = false;  // kMove: show every new view to onView(), which may stop the move
+  NodeId node = -1;    // kHome: the target node (its snapshot is in the graph)
+  std::optional<Eigen::Vector2d> metric_goal_odom;  // kHome: the metric vector's goal, odom frame
+  ExplorationStep step = ExplorationStep::kNone;
+  std::string description;  // one line for logs and feedback
+  std::string end_reason;   // kFinished: explored, node_budget, time_budget, lost, mapper_unavailable
+};
+
+enum class MoveResult { kReached, kBlocked, kStopped, kFailed };
+const char* toString(MoveResult result);
+
+struct HomeResult {
+  bool success = false;
+  double heading_offset_rad = 0.0;  // υ at the goal (eq. 15), on success
+  std::string reason;               // the Home action's reason on failure
+};
+
+struct ExplorationStatus {
+  int nodes = 0;
+  int edges = 0;
+  int dead_ends = 0;
+  int loop_closures = 0;
+  int homing_trials = 0;
+  int homing_successes = 0;
+  int relocalizations = 0;
+  int refused_calls = 0;  // mapper calls refused or unanswered (logged by the caller)
+  NodeId current_node = -1;  // where the robot stands, −1 while between nodes
+  NodeId target_node = -1;
+  ExplorationStep step = ExplorationStep::kNone;
+  std::string description;
+  bool finished = false;
+  std::string end_reason;
+  std::string last_error;  // the last refused mapper call, for the caller's (throttled) log
+};
+
+class ExplorationPlanner {
+ public:
+  // `mapper` outlives the planner. Throws InvalidArgument on invalid options or a null mapper.
+  ExplorationPlanner(const ExplorationOptions& options, MapperClient* mapper, std::uint64_t seed);
+
+  // Starts (or resumes) at time t_s with the robot at odometry pose `odom_pose`. With an empty graph the
+  // first request records the start node; otherwise the robot first re-localises on the graph.
+  // `max_nodes` / `max_time_s` replace the options' budgets when given (≥ 0).
+  void start(double t_s, const Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance,
+             std::optional<int> max_nodes = std::nullopt, std::optional<double> max_time_s = std::nullopt);
+
+  // The robot's odometry (odom frame) at t_s; feed every odometry message, also while nothing runs.
+  // Throws InvalidArgument on a non-finite pose (state unchanged).
+  void onOdometry(double t_s, const Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance);
+
+  // The next request, given the current view (taken after the robot stopped). Call when nothing runs.
+  ExplorationRequest next(double t_s, const Snapshot& view);
+
+  // During a watched move: a new view. true = stop the move (then report kStopped).
+  bool onView(double t_s, const Snapshot& view);
+
+  // Outcomes of the request next() returned, with the view after the robot stopped.
+  void onMoveFinished(double t_s, MoveResult result, const Snapshot& view);
+  void onHomeFinished(double t_s, const HomeResult& result, const Snapshot& view);
+
+  const ExplorationStatus& status() const { return status_; }
+  const ExplorationOptions& options() const { return options_; }
+  // The leg's relative motion since the robot last stood at a node (frame of the robot at that node).
+  Pose2 legPose() const { return relative_.pose(); }
+  Eigen::Matrix3d legCovariance() const { return relative_.covariance(); }
+  // The robot's map pose estimate (map → odom ⊕ odometry pose).
+  Pose2 mapPose();
+  // The planned route (node ids, current node first), empty when none.
+  const std::vector<NodeId>& route() const { return route_; }
+  // Focus region of the running leg (for rviz): centre, covariance (position), radius.
+  Eigen::Vector2d focusCentre() { return mapPose().position(); }
+  Eigen::Matrix2d focusCovariance() const { return relative_.covariance().topLeftCorner<2, 2>(); }
+
+ private:
+  struct Leg {  // the last leg between two nodes, for triplets
+    NodeId from = -1;
+    NodeId to = -1;
+    Pose2 delta;
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+  };
+
+  ExplorationRequest finish(const std::string& reason);
+  ExplorationRequest decideAtNode(double t_s, const Snapshot& view);
+  ExplorationRequest extendFrom(NodeId node, double direction_map_rad, ExplorationStep step);
+  ExplorationRequest homeTo(NodeId node, ExplorationStep step, const std::string& description);
+  ExplorationRequest relocalize(const Snapshot& view);
+  ExplorationRequest followRouteTo(NodeId target, ExplorationStep step, NodeId step_other = -1);
+  ExplorationRequest routeHop();
+  ExplorationRequest drawStep();
+
+  // Records a node at the current pose and links it to the leg's start node.
+  void recordNode(const Snapshot& view);
+  // The leg ended at existing node `node` with offset υ: link, recalibrate, reset the leg there.
+  void arriveAt(NodeId node, double heading_offset_rad, bool new_node);
+  void resetLegAt(NodeId node, double heading_offset_rad);
+  bool linkLeg(NodeId to, double end_offset_rad);
+
+  std::vector<NodeId> focusSubgraph(NodeId centre) const;
+  std::vector<NodeId> planRoute(NodeId from, NodeId to);
+  bool extendable(NodeId node) const;
+  Eigen::Vector2d odomGoalOf(NodeId node);
+  void noteError(const std::exception& e);
+  bool budgetExhausted(double t_s) const;
+
+  ExplorationOptions options_;
+  MapperClient* mapper_;
+  Random rng_;
+  ExplorationStatus status_;
+  PathIntegrator relative_;
+  bool has_odometry_ = false;
+  Pose2 last_odom_;
+  Eigen::Matrix3d odom_covariance_ = Eigen::Matrix3d::Zero();
+  double start_s_ = 0.0;
+
+  // Where the leg started: the node and the robot's heading offset υ there.
+  NodeId leg_start_ = -1;
+  double leg_start_offset_rad_ = 0.0;
+  Snapshot leg_start_view_;
+  std::optional<Leg> previous_leg_;
+  // The request in flight.
+  ExplorationRequest pending_;
+  NodeId recognised_ = -1;     // the node a watched move stopped for
+  bool record_pending_ = false;  // a watched move stopped to record a node
+  bool chain_ = false;         // route learning: the next leg turns by β from the node just recorded
+  double chain_heading_map_rad_ = 0.0;
+  int localize_attempts_ = 0;
+  std::vector<NodeId> route_;  // remaining route (current node first)
+  ExplorationStep route_step_ = ExplorationStep::kNone;
+  NodeId route_other_ = -1;    // close-loop / verify steps: the node to try from the route's end
+  std::vector<int> extensions_;  // per node
+  std::set<std::pair<NodeId, NodeId>> tried_pairs_;
+  std::set<NodeId> tried_verify_;
+  std::set<NodeId> tried_refine_;
+};
+
+}  // namespace vgn
