@@ -66,7 +66,12 @@ add_library(view_graph_nav_core
   src/graph/synthetic_graph.cpp
   src/graph/view_graph.cpp
   src/graph/view_graph_io.cpp
+  src/exploration/exploration_options.cpp
+  src/exploration/exploration_planner.cpp
+  src/exploration/open_angle.cpp
   src/experiments/catchment.cpp
+  src/experiments/exploration_results.cpp
+  src/experiments/exploration_run.cpp
   src/experiments/figures.cpp
   src/experiments/homing_trial.cpp
   src/experiments/metrics.cpp
@@ -131,6 +136,9 @@ if(CATKIN_ENABLE_TESTING)
     diff_drive
     embedding
     embedding_costs
+    exploration_planner
+    exploration_run
+    open_angle
     figures
     geometry
     graph_mapper

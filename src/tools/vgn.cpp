@@ -16,6 +16,7 @@
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/experiments/catchment.h"
+#include "view_graph_nav/experiments/exploration_run.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/experiments/trajectory_reconstruction.h"
@@ -217,6 +218,46 @@ int catchment(const std::string& arena_file, const std::string& robot_file, cons
   return 0;
 }
 
+// Autonomous exploration (§4, §5.2) in process with the shipped node configs (explorer.yaml, homing.yaml,
+// odometry.yaml, graph_mapper.yaml): the result folder of writeExplorationResults.
+int explore(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
+            std::uint64_t seed, int max_nodes, double max_time_s, const std::string& out_folder) {
+  const vgn::Arena arena = vgn::loadArena(arena_file);
+  const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
+  const vgn::HomingTrialOptions trial = trialOptionsFromConfig(config_dir, robot_file);
+  vgn::ExplorationRunOptions options;
+  const std::string explorer_file = config_dir + "/explorer.yaml";
+  const YAML::Node explorer = vgn::loadYamlFile(explorer_file);
+  options.planner = vgn::parseExplorationOptions(vgn::YamlReader(explorer["planner"], explorer_file, "planner."));
+  options.planner.relative_integrator = trial.odometry;
+  if (max_nodes >= 0) options.planner.max_nodes = max_nodes;
+  if (max_time_s >= 0.0) options.planner.max_time_s = max_time_s;
+  options.homing = trial.homing;
+  options.method = trial.method;
+  options.warping = trial.warping;
+  options.odometry = trial.odometry;
+  options.control_rate_hz = trial.control_rate_hz;
+  const std::string mapper_file = config_dir + "/graph_mapper.yaml";
+  const vgn::GraphMapperNodeOptions m = vgn::parseGraphMapperNodeOptions(vgn::loadYamlFile(mapper_file), mapper_file);
+  options.mapper.relaxation.move_threshold_m = m.move_threshold_m;
+  options.mapper.relaxation.total_move_threshold_m = m.total_move_threshold_m;
+  options.mapper.relaxation.max_node_updates = m.max_node_updates;
+  options.mapper.batch.max_iterations = m.max_iterations;
+  const vgn::ExplorationRecord record = vgn::runExploration(arena, robot, arena.start, options, seed);
+  const vgn::ExplorationSummary s = vgn::summarizeExploration(record, robot.drive.body_radius_m);
+  vgn::writeExplorationResults(record, s, out_folder);
+  std::printf("explore: %d nodes, %d edges (mean degree %.2f), %d dead ends, %d loop closures, homing %d/%d\n",
+              s.nodes, s.edges, s.mean_degree, s.dead_ends, s.loop_closures, s.homing_successes, s.homing_trials);
+  std::printf("explore: coverage %.3f, node RMSE (rigid) %.2f cm, scale %.3f, heading error max %.1f deg p95 %.1f deg\n",
+              s.coverage, s.node_rmse_rigid_cm, s.node_scale, s.heading_error_max_deg, s.heading_error_p95_deg);
+  std::printf("explore: trajectory error p95 %.1f cm (uncalibrated %.1f cm), %.1f m driven, sim %.0f s, wall %.1f s, "
+              "end: %s\n",
+              s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm, s.distance_m, s.sim_time_s,
+              s.wall_time_s, s.end_reason.c_str());
+  std::printf("wrote %s (summary.yaml, fig8.png, fig9.png, fig10a.png, *.tum, graph.yaml)\n", out_folder.c_str());
+  return 0;
+}
+
 // The trajectory-reconstruction experiment of §5.1 (Figs 6-7): record the spiral once per seed, evaluate
 // the four conditions, write each seed's folder and a table over the seeds.
 int reconstruct(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
@@ -358,6 +399,20 @@ int main(int argc, char** argv) {
   rec_cmd->add_flag("--per-relation-sigma", per_relation_sigma,
                     "vision relations' distance sigma from each one's own measured distance, not the mean");
 
+  std::string explore_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  std::string explore_out = "vgn_explore";
+  std::uint64_t explore_seed = 1;
+  int explore_max_nodes = -1;
+  double explore_max_time = -1.0;
+  auto* explore_cmd = app.add_subcommand("explore", "autonomous exploration of section 4 (Figs 8, 9, 10a)");
+  explore_cmd->add_option("--arena", explore_arena, "arena YAML file");
+  explore_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
+  explore_cmd->add_option("--config", config_dir, "folder with explorer.yaml, homing.yaml, odometry.yaml, graph_mapper.yaml");
+  explore_cmd->add_option("--seed", explore_seed, "seed of the run");
+  explore_cmd->add_option("--max-nodes", explore_max_nodes, "node budget (0 = none; default: explorer.yaml)");
+  explore_cmd->add_option("--max-time-s", explore_max_time, "sim-time budget in s (0 = none; default: explorer.yaml)");
+  explore_cmd->add_option("--out", explore_out, "result folder");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*check) return checkArena(arena_path, robot_radius);
@@ -367,6 +422,10 @@ int main(int argc, char** argv) {
     if (*rec_cmd) {
       return reconstruct(reconstruct_arena, catchment_robot, config_dir, reconstruct_seed, reconstruct_seeds,
                          per_relation_sigma, reconstruct_out);
+    }
+    if (*explore_cmd) {
+      return explore(explore_arena, catchment_robot, config_dir, explore_seed, explore_max_nodes, explore_max_time,
+                     explore_out);
     }
     if (*catch_cmd) {
       return catchment(catchment_arena, catchment_robot, config_dir, place, places, catchment_seed, grid_spacing,

@@ -30,8 +30,7 @@ namespace vgn {
 
 struct ExplorationRunOptions {
   ExplorationOptions planner;
-  CombinedHomingOptions homing;    // the homing node's (config/homing.yaml)
-  PolarMoveOptions move;           // the homing node's move section
+  CombinedHomingOptions homing;    // the homing node's (config/homing.yaml); its `move` runs the moves
   std::string method = "warping";  // or "min-warping"
   WarpingOptions warping;
   PathIntegratorOptions odometry;  // the odometry node's motion model (config/odometry.yaml)

@@ -39,6 +39,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <set>
 #include <string>
@@ -95,8 +96,9 @@ struct ExplorationOptions {
   void validate() const;
 };
 
-// Keys as the fields above, angles in degrees (`…_deg` instead of `…_rad`), the integrator as
-// relative_integrator: {alpha1..alpha4, segment_length_m, segment_angle_deg}; unknown keys refused.
+// Keys as the fields above, angles in degrees (`…_deg` instead of `…_rad`); unknown keys refused. The
+// relative integrator is not read here: callers set it from the odometry node's motion model. The result
+// is validated (ConfigError naming the source and the field).
 ExplorationOptions parseExplorationOptions(const YamlReader& reader);
 
 enum class ExplorationStep { kNone, kStart, kExtend, kCloseLoop, kVerify, kRefine, kReturn, kFollow, kRelocalize };
@@ -104,7 +106,8 @@ const char* toString(ExplorationStep step);
 
 // One request to the executor.
 struct ExplorationRequest {
-  enum class Type { kMove, kHome, kFinished };
+  // kWait: the mapper did not answer; wait (about a second) and call next() again.
+  enum class Type { kMove, kHome, kWait, kFinished };
   Type type = Type::kFinished;
   PolarMotion move;    // kMove
   bool watch = false;  // kMove: show every new view to onView(), which may stop the move
@@ -114,6 +117,7 @@ struct ExplorationRequest {
   std::string description;  // one line for logs and feedback
   std::string end_reason;   // kFinished: explored, node_budget, time_budget, lost, mapper_unavailable
 };
+const char* toString(ExplorationRequest::Type type);
 
 enum class MoveResult { kReached, kBlocked, kStopped, kFailed };
 const char* toString(MoveResult result);
@@ -188,28 +192,37 @@ class ExplorationPlanner {
     Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
   };
 
+  ExplorationRequest issue(const ExplorationRequest& request);
   ExplorationRequest finish(const std::string& reason);
-  ExplorationRequest decideAtNode(double t_s, const Snapshot& view);
+  ExplorationRequest decide(double t_s, const Snapshot& view);
+  ExplorationRequest decideAtNode();
   ExplorationRequest extendFrom(NodeId node, double direction_map_rad, ExplorationStep step);
   ExplorationRequest homeTo(NodeId node, ExplorationStep step, const std::string& description);
   ExplorationRequest relocalize(const Snapshot& view);
-  ExplorationRequest followRouteTo(NodeId target, ExplorationStep step, NodeId step_other = -1);
+  // Plans the route to `target` and returns its first hop (or the step itself when already there); a
+  // default request (kFinished, not issued) when the target is unreachable.
+  ExplorationRequest followRouteTo(NodeId target, ExplorationStep step, NodeId other = -1);
   ExplorationRequest routeHop();
+  ExplorationRequest stepAtTarget(NodeId node);
   ExplorationRequest drawStep();
 
-  // Records a node at the current pose and links it to the leg's start node.
   void recordNode(const Snapshot& view);
-  // The leg ended at existing node `node` with offset υ: link, recalibrate, reset the leg there.
-  void arriveAt(NodeId node, double heading_offset_rad, bool new_node);
-  void resetLegAt(NodeId node, double heading_offset_rad);
-  bool linkLeg(NodeId to, double end_offset_rad);
+  void arriveAt(NodeId node, double heading_offset_rad);
+  void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2);
+  // Adds the leg's pose relation, heading and (with the previous leg) triplet; false when there is
+  // no leg to link (no start node, or the leg returned to it).
+  bool linkLeg(NodeId to, double end_offset_rad, double end_offset_variance_rad2);
 
-  std::vector<NodeId> focusSubgraph(NodeId centre) const;
+  // Nodes reachable over traversable edges within max_hops (−1: any), breadth-first, `from` first.
+  std::vector<NodeId> reachable(NodeId from, int max_hops) const;
   std::vector<NodeId> planRoute(NodeId from, NodeId to);
-  bool extendable(NodeId node) const;
+  bool extendable(NodeId node);
+  int extensionsOf(NodeId node) const;
   Eigen::Vector2d odomGoalOf(NodeId node);
+  Eigen::Matrix3d legCovarianceInMap();
+  void refreshStatus();
   void noteError(const std::exception& e);
-  bool budgetExhausted(double t_s) const;
+  bool budgetExhausted(double t_s, std::string* reason);
 
   ExplorationOptions options_;
   MapperClient* mapper_;
@@ -220,23 +233,26 @@ class ExplorationPlanner {
   Pose2 last_odom_;
   Eigen::Matrix3d odom_covariance_ = Eigen::Matrix3d::Zero();
   double start_s_ = 0.0;
+  int mapper_waits_ = 0;
 
-  // Where the leg started: the node and the robot's heading offset υ there.
+  // Where the leg started: the node and the robot's heading offset υ there (with its variance).
   NodeId leg_start_ = -1;
   double leg_start_offset_rad_ = 0.0;
+  double leg_start_offset_variance_ = 0.0;
   Snapshot leg_start_view_;
+  double leg_direction_map_rad_ = 0.0;
   std::optional<Leg> previous_leg_;
-  // The request in flight.
-  ExplorationRequest pending_;
-  NodeId recognised_ = -1;     // the node a watched move stopped for
+  ExplorationRequest pending_;                 // the request in flight
+  std::optional<ExplorationRequest> queued_;   // decided by an outcome, returned by the next next()
+  NodeId recognised_ = -1;       // the node a watched move stopped for
   bool record_pending_ = false;  // a watched move stopped to record a node
-  bool chain_ = false;         // route learning: the next leg turns by β from the node just recorded
+  bool chain_ = false;           // route learning: the next leg turns by β from the node just recorded
   double chain_heading_map_rad_ = 0.0;
   int localize_attempts_ = 0;
-  std::vector<NodeId> route_;  // remaining route (current node first)
+  std::vector<NodeId> route_;    // remaining route (current node first)
   ExplorationStep route_step_ = ExplorationStep::kNone;
-  NodeId route_other_ = -1;    // close-loop / verify steps: the node to try from the route's end
-  std::vector<int> extensions_;  // per node
+  NodeId route_other_ = -1;      // close-loop / verify steps: the node to try from the route's end
+  std::map<NodeId, int> extensions_;
   std::set<std::pair<NodeId, NodeId>> tried_pairs_;
   std::set<NodeId> tried_verify_;
   std::set<NodeId> tried_refine_;

@@ -1,0 +1,32 @@
+# explorer parameters (private namespace) and the planner of `vgn explore` (section `planner`).
+# The relative path integrator uses the odometry node's motion model (config/odometry.yaml).
+planner:
+  # route learning (paper §4; notes §6/§7)
+  min_node_distance_m: 0.12        # d_min
+  max_node_distance_m: 0.30        # d_max: a node is always recorded this far from the last one
+  dissimilarity_threshold: 0.08    # 1 - d_corr to the leg's start node that records a node beyond d_min
+  turn_after_node_deg: 85.0        # beta of Fig. 5b, always counter-clockwise
+  extendable_angle_deg: 100.0      # largest open angle that makes a node extendable
+  min_leg_gap_deg: 40.0            # a beta-turned leg keeps this much from the node's other edges
+  max_extensions_per_node: 6
+  # route integration
+  recognition_similarity: 0.92     # d_corr to a focus-region node that starts a homing trial
+  recognition_margin: 0.01         # ... and beats the leg's start node by this much
+  min_recognition_distance_m: 0.06
+  focus_mahalanobis2: 5.99         # 95 % region of the leg covariance
+  focus_base_radius_m: 0.20
+  # re-localisation
+  localize_similarity: 0.85
+  max_localize_attempts: 4         # the region's radius doubles with every attempt
+  # route following (exploration steps drawn at a node that cannot be extended)
+  focus_hops: 4
+  p_close_loop: 0.3
+  p_extend: 0.4
+  p_verify: 0.1
+  p_refine: 0.2
+  loop_distance_m: 0.35
+  refine_angle_deg: 70.0
+  heading_offset_stddev_deg: 1.44  # of the heading offset upsilon (5 deg pixels / sqrt(12))
+  # budgets (0 = none)
+  max_nodes: 0
+  max_time_s: 0.0

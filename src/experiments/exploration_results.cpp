@@ -1,0 +1,279 @@
+// Evaluation and result folder of an exploration run (summary.yaml, Figs 8, 9 and 10a, TUM files, graph).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <opencv2/imgproc.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "view_graph_nav/core/atomic_file.h"
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/experiments/exploration_run.h"
+#include "view_graph_nav/experiments/figures.h"
+#include "view_graph_nav/experiments/metrics.h"
+#include "view_graph_nav/graph/view_graph_io.h"
+
+namespace vgn {
+
+namespace {
+
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const double pos = q * static_cast<double>(values.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(values.size() - 1, lo + 1);
+  return values[lo] + (pos - static_cast<double>(lo)) * (values[hi] - values[lo]);
+}
+
+// Estimated node poses (map frame) in the order of the truth, for the nodes that have one.
+std::vector<Pose2> estimatedNodes(const ExplorationRecord& r) {
+  std::vector<Pose2> out;
+  const std::size_t n = std::min(r.node_truth.size(), static_cast<std::size_t>(r.graph.nodeCount()));
+  for (std::size_t i = 0; i < n; ++i) out.push_back(r.graph.node(static_cast<NodeId>(i)).pose);
+  return out;
+}
+
+std::vector<Pose2> truthNodes(const ExplorationRecord& r) {
+  const std::size_t n = std::min(r.node_truth.size(), static_cast<std::size_t>(r.graph.nodeCount()));
+  return {r.node_truth.begin(), r.node_truth.begin() + static_cast<long>(n)};
+}
+
+// Share of the reachable free area (cells whose centre keeps the robot's disc free, 4-connected to the
+// start cell) within `radius` of a node's true position.
+double coverageOf(const ExplorationRecord& r, double robot_radius_m, double cell_m, double radius_m) {
+  const Arena& a = r.arena;
+  const int nx = std::max(1, static_cast<int>(std::floor(a.width_m / cell_m)));
+  const int ny = std::max(1, static_cast<int>(std::floor(a.height_m / cell_m)));
+  auto centre = [&](int ix, int iy) {
+    return Eigen::Vector2d(-a.width_m / 2 + (ix + 0.5) * cell_m, -a.height_m / 2 + (iy + 0.5) * cell_m);
+  };
+  std::vector<char> free(static_cast<std::size_t>(nx * ny), 0), seen(free.size(), 0);
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) free[static_cast<std::size_t>(iy * nx + ix)] = a.discIsFree(centre(ix, iy), robot_radius_m);
+  }
+  const Eigen::Vector2d s = r.world_from_map.position();
+  int sx = std::clamp(static_cast<int>(std::floor((s.x() + a.width_m / 2) / cell_m)), 0, nx - 1);
+  int sy = std::clamp(static_cast<int>(std::floor((s.y() + a.height_m / 2) / cell_m)), 0, ny - 1);
+  std::vector<std::pair<int, int>> queue;
+  if (free[static_cast<std::size_t>(sy * nx + sx)]) {
+    queue.push_back({sx, sy});
+    seen[static_cast<std::size_t>(sy * nx + sx)] = 1;
+  }
+  int reachable = 0, covered = 0;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const auto [ix, iy] = queue[q];
+    ++reachable;
+    const Eigen::Vector2d c = centre(ix, iy);
+    for (const Pose2& p : r.node_truth) {
+      if ((p.position() - c).norm() <= radius_m) {
+        ++covered;
+        break;
+      }
+    }
+    const int dx[4] = {1, -1, 0, 0}, dy[4] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const int jx = ix + dx[k], jy = iy + dy[k];
+      if (jx < 0 || jy < 0 || jx >= nx || jy >= ny) continue;
+      const std::size_t idx = static_cast<std::size_t>(jy * nx + jx);
+      if (!free[idx] || seen[idx]) continue;
+      seen[idx] = 1;
+      queue.push_back({jx, jy});
+    }
+  }
+  return reachable > 0 ? static_cast<double>(covered) / reachable : 0.0;
+}
+
+std::vector<Eigen::Vector2d> positions(const std::vector<StampedPose>& poses, const Pose2& frame) {
+  std::vector<Eigen::Vector2d> out;
+  for (const StampedPose& p : poses) out.push_back(transformPoint(frame, p.pose.position()));
+  return out;
+}
+
+std::vector<StampedPose> inWorld(const std::vector<StampedPose>& poses, const Pose2& world_from_map) {
+  std::vector<StampedPose> out;
+  for (const StampedPose& p : poses) out.push_back({p.t_s, compose(world_from_map, p.pose)});
+  return out;
+}
+
+// Fig. 9: true (grey) and estimated (red) heading over time, in degrees.
+cv::Mat drawHeadingFigure(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& estimate) {
+  const int w = 1000, h = 420, left = 60, right = 20, top = 40, bottom = 50;
+  cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  const double t_max = truth.empty() ? 1.0 : std::max(1.0, truth.back().t_s);
+  auto px = [&](double t, double deg) {
+    return cv::Point(left + static_cast<int>(std::lround((w - left - right) * t / t_max)),
+                     top + static_cast<int>(std::lround((h - top - bottom) * (180.0 - deg) / 360.0)));
+  };
+  for (int deg = -180; deg <= 180; deg += 90) {
+    cv::line(image, px(0, deg), px(t_max, deg), cv::Scalar(225, 225, 225), 1);
+    cv::putText(image, std::to_string(deg), {8, px(0, deg).y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1,
+                cv::LINE_AA);
+  }
+  const double t_step = std::max(1.0, std::pow(10.0, std::floor(std::log10(t_max))) / 2.0);
+  for (double t = 0.0; t <= t_max; t += t_step) {
+    cv::line(image, px(t, -180), {px(t, -180).x, px(t, -180).y + 5}, cv::Scalar(60, 60, 60), 1);
+    char label[32];
+    std::snprintf(label, sizeof(label), "%.0f", t);
+    cv::putText(image, label, {px(t, -180).x - 10, h - bottom + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
+                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
+  }
+  for (const StampedPose& p : truth) cv::circle(image, px(p.t_s, radToDeg(p.pose.theta)), 2, cv::Scalar(150, 150, 150), cv::FILLED);
+  for (const StampedPose& p : estimate) cv::circle(image, px(p.t_s, radToDeg(p.pose.theta)), 1, cv::Scalar(0, 0, 220), cv::FILLED);
+  cv::putText(image, "Fig. 9: heading during exploration (grey: true, red: estimated with recalibration), deg over sim time s",
+              {left, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  return image;
+}
+
+}  // namespace
+
+ExplorationSummary summarizeExploration(const ExplorationRecord& r, double robot_radius_m, double cell_m,
+                                        double coverage_radius_m) {
+  ExplorationSummary s;
+  s.nodes = r.graph.nodeCount();
+  s.edges = static_cast<int>(r.graph.edges().size());
+  for (const ViewNode& n : r.graph.nodes()) s.dead_ends += static_cast<int>(n.dead_end_bearings_rad.size());
+  s.loop_closures = r.status.loop_closures;
+  s.homing_trials = r.status.homing_trials;
+  s.homing_successes = r.status.homing_successes;
+  s.mean_degree = s.nodes > 0 ? 2.0 * s.edges / s.nodes : 0.0;
+  s.coverage = coverageOf(r, robot_radius_m, cell_m, coverage_radius_m);
+  const std::vector<Pose2> estimate = estimatedNodes(r), truth = truthNodes(r);
+  if (estimate.size() >= 2) {
+    s.node_rmse_rigid_cm = 100.0 * poseErrors(estimate, truth, false).position_rmse_m;
+    const double similarity_scale = poseErrors(estimate, truth, true).alignment.scale;
+    s.node_scale = similarity_scale > 0.0 ? 1.0 / similarity_scale : 0.0;
+  }
+  std::vector<double> heading, position, uncalibrated;
+  const std::size_t n = std::min({r.trajectory_truth.size(), r.trajectory_estimated.size(),
+                                  r.trajectory_uncalibrated.size()});
+  for (std::size_t i = 0; i < n; ++i) {
+    const Pose2& t = r.trajectory_truth[i].pose;
+    const Pose2 e = compose(r.world_from_map, r.trajectory_estimated[i].pose);
+    const Pose2 u = compose(r.world_from_map, r.trajectory_uncalibrated[i].pose);
+    heading.push_back(std::abs(radToDeg(wrapAngle(e.theta - t.theta))));
+    position.push_back(100.0 * (e.position() - t.position()).norm());
+    uncalibrated.push_back(100.0 * (u.position() - t.position()).norm());
+  }
+  s.heading_error_max_deg = heading.empty() ? 0.0 : *std::max_element(heading.begin(), heading.end());
+  s.heading_error_p95_deg = percentile(heading, 0.95);
+  s.trajectory_error_p95_cm = percentile(position, 0.95);
+  s.uncalibrated_trajectory_error_p95_cm = percentile(uncalibrated, 0.95);
+  s.distance_m = r.distance_m;
+  s.sim_time_s = r.sim_time_s;
+  s.wall_time_s = r.wall_time_s;
+  s.end_reason = r.status.end_reason;
+  return s;
+}
+
+void writeExplorationResults(const ExplorationRecord& r, const ExplorationSummary& s, const std::string& folder) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw IoError(folder + ": cannot create the folder: " + ec.message());
+
+  YAML::Emitter y;
+  y << YAML::BeginMap;
+  y << YAML::Key << "experiment" << YAML::Value << "exploration (paper 4 and 5.2, Figs 8-10a)";
+  y << YAML::Key << "arena" << YAML::Value << r.arena.name;
+  y << YAML::Key << "seed" << YAML::Value << r.seed;
+  y << YAML::Key << "nodes" << YAML::Value << s.nodes;
+  y << YAML::Key << "edges" << YAML::Value << s.edges;
+  y << YAML::Key << "dead_ends" << YAML::Value << s.dead_ends;
+  y << YAML::Key << "loop_closures" << YAML::Value << s.loop_closures;
+  y << YAML::Key << "mean_degree" << YAML::Value << s.mean_degree;
+  y << YAML::Key << "homing_trials" << YAML::Value << s.homing_trials;
+  y << YAML::Key << "homing_successes" << YAML::Value << s.homing_successes;
+  y << YAML::Key << "coverage" << YAML::Value << s.coverage;
+  y << YAML::Key << "node_rmse_rigid_cm" << YAML::Value << s.node_rmse_rigid_cm;
+  y << YAML::Key << "node_scale" << YAML::Value << s.node_scale;
+  y << YAML::Key << "heading_error_max_deg" << YAML::Value << s.heading_error_max_deg;
+  y << YAML::Key << "heading_error_p95_deg" << YAML::Value << s.heading_error_p95_deg;
+  y << YAML::Key << "trajectory_error_p95_cm" << YAML::Value << s.trajectory_error_p95_cm;
+  y << YAML::Key << "uncalibrated_trajectory_error_p95_cm" << YAML::Value << s.uncalibrated_trajectory_error_p95_cm;
+  y << YAML::Key << "distance_m" << YAML::Value << s.distance_m;
+  y << YAML::Key << "sim_time_s" << YAML::Value << s.sim_time_s;
+  y << YAML::Key << "wall_time_s" << YAML::Value << s.wall_time_s;
+  y << YAML::Key << "relocalizations" << YAML::Value << r.status.relocalizations;
+  y << YAML::Key << "refused_mapper_calls" << YAML::Value << r.status.refused_calls;
+  y << YAML::Key << "end_reason" << YAML::Value << s.end_reason;
+  y << YAML::EndMap;
+  writeFileAtomically(folder + "/summary.yaml", std::string(y.c_str()) + "\n");
+
+  // TUM files, world frame.
+  const std::vector<Pose2> estimate = estimatedNodes(r), truth = truthNodes(r);
+  std::vector<StampedPose> nodes_truth, nodes_estimated;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    nodes_truth.push_back({static_cast<double>(i), truth[i]});
+    nodes_estimated.push_back({static_cast<double>(i), compose(r.world_from_map, estimate[i])});
+  }
+  writeTum(folder + "/nodes_truth.tum", nodes_truth);
+  writeTum(folder + "/nodes_estimated.tum", nodes_estimated);
+  writeTum(folder + "/trajectory_truth.tum", r.trajectory_truth);
+  const std::vector<StampedPose> estimated_world = inWorld(r.trajectory_estimated, r.world_from_map);
+  writeTum(folder + "/trajectory_estimated.tum", estimated_world);
+  writeTum(folder + "/trajectory_uncalibrated.tum", inWorld(r.trajectory_uncalibrated, r.world_from_map));
+  saveViewGraph(r.graph, folder + "/graph.yaml");
+
+  // Fig. 8: the true trajectory with the path integrator, (a) without and (b) with recalibration.
+  const Pose2 identity;
+  const FigurePolyline true_line{positions(r.trajectory_truth, identity), cv::Scalar(0, 0, 0), "true trajectory", 1};
+  const cv::Mat fig8a = drawArenaFigure(
+      r.arena, {true_line, {positions(r.trajectory_uncalibrated, r.world_from_map), cv::Scalar(0, 0, 220),
+                            "path integrator, no recalibration", 1}},
+      {}, "Fig. 8a: without recalibration", 150.0);
+  const cv::Mat fig8b = drawArenaFigure(
+      r.arena, {true_line, {positions(r.trajectory_estimated, r.world_from_map), cv::Scalar(0, 0, 220),
+                            "path integrator, recalibrated at nodes", 1}},
+      {}, "Fig. 8b: with recalibration (graph embedding)", 150.0);
+  cv::Mat fig8;
+  cv::hconcat(fig8a, fig8b, fig8);
+  writePng(folder + "/fig8.png", fig8);
+
+  // Fig. 9: heading over time.
+  writePng(folder + "/fig9.png", drawHeadingFigure(r.trajectory_truth, estimated_world));
+
+  // Fig. 10a: the final graph, estimated positions rigidly aligned onto the true ones.
+  Alignment align;
+  if (estimate.size() >= 2) {
+    std::vector<Eigen::Vector2d> e, t;
+    for (std::size_t i = 0; i < estimate.size(); ++i) {
+      e.push_back(estimate[i].position());
+      t.push_back(truth[i].position());
+    }
+    align = alignPositions(e, t, false);
+  }
+  std::vector<FigurePolyline> lines;
+  std::vector<Eigen::Vector2d> estimated_points, true_points;
+  for (const ViewNode& node : r.graph.nodes()) estimated_points.push_back(align.apply(node.pose.position()));
+  for (const Pose2& p : truth) true_points.push_back(p.position());
+  bool labelled[2] = {false, false};
+  for (const ViewEdge& e : r.graph.edges()) {
+    const bool traversable = e.kind == EdgeKind::kTraversable;
+    const int k = traversable ? 0 : 1;
+    lines.push_back({{estimated_points[static_cast<std::size_t>(e.a)], estimated_points[static_cast<std::size_t>(e.b)]},
+                     traversable ? cv::Scalar(200, 120, 40) : cv::Scalar(0, 140, 255),
+                     labelled[k] ? "" : (traversable ? "edge" : "non-traversable edge"), 1});
+    labelled[k] = true;
+  }
+  bool dead_labelled = false;
+  for (const ViewNode& node : r.graph.nodes()) {
+    for (double b : node.dead_end_bearings_rad) {
+      const Eigen::Vector2d p = estimated_points[static_cast<std::size_t>(node.id)];
+      const double world_b = b + align.rotation_rad;
+      lines.push_back({{p, p + 0.06 * Eigen::Vector2d(std::cos(world_b), std::sin(world_b))}, cv::Scalar(0, 0, 0),
+                       dead_labelled ? "" : "dead end", 2});
+      dead_labelled = true;
+    }
+  }
+  const cv::Mat fig10 = drawArenaFigure(
+      r.arena, lines,
+      {{estimated_points, cv::Scalar(120, 120, 120), "estimated node position (rigidly aligned)", 3},
+       {true_points, cv::Scalar(0, 0, 220), "true recording position", 2}},
+      "Fig. 10a: " + std::to_string(s.nodes) + " nodes, " + std::to_string(s.edges) + " edges, RMSE " +
+          std::to_string(static_cast<int>(std::lround(s.node_rmse_rigid_cm * 10))) + " mm",
+      200.0);
+  writePng(folder + "/fig10a.png", fig10);
+}
+
+}  // namespace vgn

@@ -1,0 +1,110 @@
+#include <cmath>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
+#include "view_graph_nav/exploration/exploration_planner.h"
+
+namespace vgn {
+
+namespace {
+
+constexpr const char* kWhere = "ExplorationOptions";
+
+void requireUnit(const char* field, double value) {
+  if (!(value >= 0.0 && value <= 1.0)) throwExpected(kWhere, field, "a number in [0, 1]", formatNumber(value));
+}
+
+void requireAngle(const char* field, double value, double max) {
+  if (!(value > 0.0 && value <= max)) {
+    throwExpected(kWhere, field, "an angle in (0, " + formatNumber(radToDeg(max)) + "] degrees",
+                  formatNumber(radToDeg(value)) + " degrees");
+  }
+}
+
+}  // namespace
+
+void ExplorationOptions::validate() const {
+  requirePositive(kWhere, "min_node_distance_m", min_node_distance_m);
+  requirePositive(kWhere, "max_node_distance_m", max_node_distance_m);
+  requireAtLeast(kWhere, "max_node_distance_m", max_node_distance_m, "min_node_distance_m", min_node_distance_m);
+  if (!(dissimilarity_threshold >= 0.0 && dissimilarity_threshold <= 2.0)) {
+    throwExpected(kWhere, "dissimilarity_threshold", "a number in [0, 2]", formatNumber(dissimilarity_threshold));
+  }
+  if (!std::isfinite(turn_after_node_rad)) {
+    throwExpected(kWhere, "turn_after_node", "a finite angle", formatNumber(turn_after_node_rad));
+  }
+  requireAngle("extendable_angle", extendable_angle_rad, kTwoPi);
+  requireAngle("refine_angle", refine_angle_rad, kTwoPi);
+  requireNonNegative(kWhere, "min_leg_gap_rad", min_leg_gap_rad);
+  requireAtLeast(kWhere, "max_extensions_per_node", max_extensions_per_node, 1);
+  if (!(recognition_similarity >= -1.0 && recognition_similarity <= 1.0)) {
+    throwExpected(kWhere, "recognition_similarity", "a number in [-1, 1]", formatNumber(recognition_similarity));
+  }
+  requireNonNegative(kWhere, "recognition_margin", recognition_margin);
+  requireNonNegative(kWhere, "min_recognition_distance_m", min_recognition_distance_m);
+  requireNonNegative(kWhere, "focus_mahalanobis2", focus_mahalanobis2);
+  requirePositive(kWhere, "focus_base_radius_m", focus_base_radius_m);
+  if (!(localize_similarity >= -1.0 && localize_similarity <= 1.0)) {
+    throwExpected(kWhere, "localize_similarity", "a number in [-1, 1]", formatNumber(localize_similarity));
+  }
+  requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
+  requireAtLeast(kWhere, "focus_hops", focus_hops, 1);
+  requireUnit("p_close_loop", p_close_loop);
+  requireUnit("p_extend", p_extend);
+  requireUnit("p_verify", p_verify);
+  requireUnit("p_refine", p_refine);
+  const double sum = p_close_loop + p_extend + p_verify + p_refine;
+  if (std::abs(sum - 1.0) > 1e-6) {
+    throwExpected(kWhere, "p_close_loop + p_extend + p_verify + p_refine", "a sum of 1", formatNumber(sum));
+  }
+  requirePositive(kWhere, "loop_distance_m", loop_distance_m);
+  requireNonNegative(kWhere, "heading_offset_variance_rad2", heading_offset_variance_rad2);
+  relative_integrator.validate();
+  requireAtLeast(kWhere, "max_nodes", max_nodes, 0);
+  requireNonNegative(kWhere, "max_time_s", max_time_s);
+}
+
+ExplorationOptions parseExplorationOptions(const YamlReader& r) {
+  r.rejectUnknownKeys({"min_node_distance_m", "max_node_distance_m", "dissimilarity_threshold", "turn_after_node_deg",
+                       "extendable_angle_deg", "min_leg_gap_deg", "max_extensions_per_node",
+                       "recognition_similarity", "recognition_margin", "min_recognition_distance_m",
+                       "focus_mahalanobis2", "focus_base_radius_m", "localize_similarity", "max_localize_attempts",
+                       "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
+                       "refine_angle_deg", "heading_offset_stddev_deg", "max_nodes", "max_time_s"});
+  ExplorationOptions o;
+  o.min_node_distance_m = r.optionalDouble("min_node_distance_m", o.min_node_distance_m);
+  o.max_node_distance_m = r.optionalDouble("max_node_distance_m", o.max_node_distance_m);
+  o.dissimilarity_threshold = r.optionalDouble("dissimilarity_threshold", o.dissimilarity_threshold);
+  o.turn_after_node_rad = degToRad(r.optionalDouble("turn_after_node_deg", radToDeg(o.turn_after_node_rad)));
+  o.extendable_angle_rad = degToRad(r.optionalDouble("extendable_angle_deg", radToDeg(o.extendable_angle_rad)));
+  o.min_leg_gap_rad = degToRad(r.optionalDouble("min_leg_gap_deg", radToDeg(o.min_leg_gap_rad)));
+  o.max_extensions_per_node = r.optionalInt("max_extensions_per_node", o.max_extensions_per_node);
+  o.recognition_similarity = r.optionalDouble("recognition_similarity", o.recognition_similarity);
+  o.recognition_margin = r.optionalDouble("recognition_margin", o.recognition_margin);
+  o.min_recognition_distance_m = r.optionalDouble("min_recognition_distance_m", o.min_recognition_distance_m);
+  o.focus_mahalanobis2 = r.optionalDouble("focus_mahalanobis2", o.focus_mahalanobis2);
+  o.focus_base_radius_m = r.optionalDouble("focus_base_radius_m", o.focus_base_radius_m);
+  o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
+  o.max_localize_attempts = r.optionalInt("max_localize_attempts", o.max_localize_attempts);
+  o.focus_hops = r.optionalInt("focus_hops", o.focus_hops);
+  o.p_close_loop = r.optionalDouble("p_close_loop", o.p_close_loop);
+  o.p_extend = r.optionalDouble("p_extend", o.p_extend);
+  o.p_verify = r.optionalDouble("p_verify", o.p_verify);
+  o.p_refine = r.optionalDouble("p_refine", o.p_refine);
+  o.loop_distance_m = r.optionalDouble("loop_distance_m", o.loop_distance_m);
+  o.refine_angle_rad = degToRad(r.optionalDouble("refine_angle_deg", radToDeg(o.refine_angle_rad)));
+  if (r.has("heading_offset_stddev_deg")) {
+    const double s = degToRad(r.nonNegativeDouble("heading_offset_stddev_deg", 0.0));
+    o.heading_offset_variance_rad2 = s * s;
+  }
+  o.max_nodes = r.optionalInt("max_nodes", o.max_nodes);
+  o.max_time_s = r.optionalDouble("max_time_s", o.max_time_s);
+  try {
+    o.validate();
+  } catch (const InvalidArgument& e) {
+    throw ConfigError(r.source() + ": " + e.what());
+  }
+  return o;
+}
+
+}  // namespace vgn

@@ -1,0 +1,650 @@
+#include "view_graph_nav/exploration/exploration_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <queue>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/validation.h"
+#include "view_graph_nav/experiments/trajectory_reconstruction.h"
+#include "view_graph_nav/exploration/open_angle.h"
+#include "view_graph_nav/motion/combined_homing.h"
+#include "view_graph_nav/vision/snapshot_ops.h"
+
+namespace vgn {
+
+namespace {
+
+constexpr int kMaxMapperWaits = 120;           // consecutive kWait answers before giving up
+constexpr double kDuplicateDeadEndRad = degToRad(10.0);
+constexpr double kCovarianceFloor = 1e-8;      // keeps the covariance of a very short leg positive-definite
+
+double angularDistance(double a, double b) { return std::abs(wrapAngle(a - b)); }
+
+// Whether `direction` keeps at least `gap` from every bearing.
+bool directionOpen(const std::vector<double>& bearings, double direction, double gap) {
+  for (double b : bearings) {
+    if (angularDistance(b, direction) < gap) return false;
+  }
+  return true;
+}
+
+std::string nodeName(NodeId id) { return "node " + std::to_string(id); }
+
+}  // namespace
+
+const char* toString(ExplorationStep step) {
+  switch (step) {
+    case ExplorationStep::kNone: return "none";
+    case ExplorationStep::kStart: return "start";
+    case ExplorationStep::kExtend: return "extend";
+    case ExplorationStep::kCloseLoop: return "close_loop";
+    case ExplorationStep::kVerify: return "verify";
+    case ExplorationStep::kRefine: return "refine";
+    case ExplorationStep::kReturn: return "return";
+    case ExplorationStep::kFollow: return "follow";
+    case ExplorationStep::kRelocalize: return "relocalize";
+  }
+  return "unknown";
+}
+
+const char* toString(ExplorationRequest::Type type) {
+  switch (type) {
+    case ExplorationRequest::Type::kMove: return "move";
+    case ExplorationRequest::Type::kHome: return "home";
+    case ExplorationRequest::Type::kWait: return "wait";
+    case ExplorationRequest::Type::kFinished: return "finished";
+  }
+  return "unknown";
+}
+
+const char* toString(MoveResult result) {
+  switch (result) {
+    case MoveResult::kReached: return "reached";
+    case MoveResult::kBlocked: return "blocked";
+    case MoveResult::kStopped: return "stopped";
+    case MoveResult::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
+ExplorationPlanner::ExplorationPlanner(const ExplorationOptions& options, MapperClient* mapper, std::uint64_t seed)
+    : options_((options.validate(), options)), mapper_(mapper), rng_(seed), relative_(options.relative_integrator) {
+  if (mapper_ == nullptr) throw InvalidArgument("ExplorationPlanner: mapper is null");
+}
+
+void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance,
+                               std::optional<int> max_nodes, std::optional<double> max_time_s) {
+  if (max_nodes && *max_nodes < 0) throw InvalidArgument("ExplorationPlanner::start: max_nodes must be >= 0");
+  if (max_time_s && !(*max_time_s >= 0.0 && std::isfinite(*max_time_s))) {
+    throw InvalidArgument("ExplorationPlanner::start: max_time_s must be a finite number >= 0");
+  }
+  if (!std::isfinite(odom_pose.x) || !std::isfinite(odom_pose.y) || !std::isfinite(odom_pose.theta)) {
+    throw InvalidArgument("ExplorationPlanner::start: the odometry pose is not finite");
+  }
+  if (max_nodes) options_.max_nodes = *max_nodes;
+  if (max_time_s) options_.max_time_s = *max_time_s;
+  start_s_ = t_s;
+  last_odom_ = odom_pose;
+  odom_covariance_ = odom_covariance;
+  has_odometry_ = true;
+  relative_.reset();
+  leg_start_ = -1;
+  previous_leg_.reset();
+  queued_.reset();
+  pending_ = {};
+  recognised_ = -1;
+  record_pending_ = false;
+  chain_ = false;
+  route_.clear();
+  localize_attempts_ = 0;
+  mapper_waits_ = 0;
+  status_.finished = false;
+  status_.end_reason.clear();
+  status_.current_node = -1;
+  status_.target_node = -1;
+}
+
+void ExplorationPlanner::onOdometry(double /*t_s*/, const Pose2& odom_pose, const Eigen::Matrix3d& odom_covariance) {
+  if (!std::isfinite(odom_pose.x) || !std::isfinite(odom_pose.y) || !std::isfinite(odom_pose.theta)) {
+    throw InvalidArgument("ExplorationPlanner::onOdometry: the pose is not finite");
+  }
+  if (has_odometry_) relative_.addIncrement(arcIncrementBetween(last_odom_, odom_pose));
+  last_odom_ = odom_pose;
+  odom_covariance_ = odom_covariance;
+  has_odometry_ = true;
+}
+
+Pose2 ExplorationPlanner::mapPose() { return compose(mapper_->mapFromOdom(), last_odom_); }
+
+Eigen::Matrix3d ExplorationPlanner::legCovarianceInMap() {
+  // The relative integrator's covariance is in the frame of the robot at the leg's start; rotate it into
+  // the map by the robot's map heading there.
+  double heading = mapPose().theta - relative_.pose().theta;
+  Eigen::Matrix3d j = Eigen::Matrix3d::Identity();
+  j.topLeftCorner<2, 2>() = rotation(heading);
+  return j * relative_.covariance() * j.transpose();
+}
+
+void ExplorationPlanner::noteError(const std::exception& e) {
+  ++status_.refused_calls;
+  status_.last_error = e.what();
+}
+
+void ExplorationPlanner::refreshStatus() {
+  const ViewGraph& g = mapper_->graph();
+  status_.nodes = g.nodeCount();
+  status_.edges = static_cast<int>(g.edges().size());
+  int dead_ends = 0;
+  for (const ViewNode& n : g.nodes()) dead_ends += static_cast<int>(n.dead_end_bearings_rad.size());
+  status_.dead_ends = dead_ends;
+}
+
+bool ExplorationPlanner::budgetExhausted(double t_s, std::string* reason) {
+  if (options_.max_nodes > 0 && mapper_->graph().nodeCount() >= options_.max_nodes) {
+    *reason = "node_budget";
+    return true;
+  }
+  if (options_.max_time_s > 0.0 && t_s - start_s_ >= options_.max_time_s) {
+    *reason = "time_budget";
+    return true;
+  }
+  return false;
+}
+
+ExplorationRequest ExplorationPlanner::finish(const std::string& reason) {
+  ExplorationRequest r;
+  r.type = ExplorationRequest::Type::kFinished;
+  r.end_reason = reason;
+  r.description = "finished: " + reason;
+  status_.finished = true;
+  status_.end_reason = reason;
+  status_.step = ExplorationStep::kNone;
+  status_.description = r.description;
+  route_.clear();
+  return issue(r);
+}
+
+ExplorationRequest ExplorationPlanner::issue(const ExplorationRequest& request) {
+  pending_ = request;
+  status_.step = request.step;
+  status_.description = request.description;
+  status_.target_node = request.type == ExplorationRequest::Type::kHome ? request.node : -1;
+  return request;
+}
+
+ExplorationRequest ExplorationPlanner::next(double t_s, const Snapshot& view) {
+  if (status_.finished) return pending_;
+  try {
+    ExplorationRequest r = decide(t_s, view);
+    mapper_waits_ = 0;
+    refreshStatus();
+    return r;
+  } catch (const MapperUnavailable& e) {
+    noteError(e);
+    if (++mapper_waits_ > kMaxMapperWaits) return finish("mapper_unavailable");
+    ExplorationRequest r;
+    r.type = ExplorationRequest::Type::kWait;
+    r.step = status_.step;
+    r.description = std::string("waiting for the mapper: ") + e.what();
+    return issue(r);
+  }
+}
+
+ExplorationRequest ExplorationPlanner::decide(double t_s, const Snapshot& view) {
+  std::string reason;
+  if (budgetExhausted(t_s, &reason)) return finish(reason);
+  if (queued_) {
+    const ExplorationRequest r = *queued_;
+    queued_.reset();
+    return issue(r);
+  }
+  const ViewGraph& g = mapper_->graph();
+  if (g.nodeCount() == 0) {
+    const NodeId id = mapper_->addNode(view, last_odom_, odom_covariance_);
+    resetLegAt(id, 0.0, 0.0);
+    status_.current_node = id;
+    if (budgetExhausted(t_s, &reason)) return finish(reason);
+  }
+  if (status_.current_node < 0) return relocalize(view);
+  return decideAtNode();
+}
+
+void ExplorationPlanner::resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2) {
+  relative_.reset();
+  leg_start_ = node;
+  leg_start_offset_rad_ = heading_offset_rad;
+  leg_start_offset_variance_ = offset_variance_rad2;
+  leg_start_view_ = mapper_->graph().node(node).snapshot;
+}
+
+bool ExplorationPlanner::extendable(NodeId node) {
+  if (extensionsOf(node) >= options_.max_extensions_per_node) return false;
+  return nodeOpenAngle(mapper_->graph(), node).gap_rad >= options_.extendable_angle_rad;
+}
+
+int ExplorationPlanner::extensionsOf(NodeId node) const {
+  const auto it = extensions_.find(node);
+  return it == extensions_.end() ? 0 : it->second;
+}
+
+ExplorationRequest ExplorationPlanner::decideAtNode() {
+  const NodeId n = status_.current_node;
+  const ViewGraph& g = mapper_->graph();
+  if (route_.size() > 1 && route_.front() == n) return routeHop();
+  if (route_.size() == 1 && route_.front() == n) {
+    route_.clear();
+    return stepAtTarget(n);
+  }
+  route_.clear();
+  if (chain_) {
+    // Route learning: turn by β from the direction of the leg that recorded this node.
+    chain_ = false;
+    const double direction = wrapAngle(chain_heading_map_rad_ + options_.turn_after_node_rad);
+    if (extensionsOf(n) < options_.max_extensions_per_node &&
+        directionOpen(nodeBearings(g, n), direction, options_.min_leg_gap_rad)) {
+      return extendFrom(n, direction, ExplorationStep::kExtend);
+    }
+  }
+  if (extendable(n)) return extendFrom(n, nodeOpenAngle(g, n).bisector_rad, ExplorationStep::kExtend);
+  return drawStep();
+}
+
+ExplorationRequest ExplorationPlanner::extendFrom(NodeId node, double direction_map_rad, ExplorationStep step) {
+  ++extensions_[node];
+  leg_direction_map_rad_ = wrapAngle(direction_map_rad);
+  ExplorationRequest r;
+  r.type = ExplorationRequest::Type::kMove;
+  r.move.turn_rad = wrapAngle(direction_map_rad - mapPose().theta);
+  r.move.distance_m = options_.max_node_distance_m;
+  r.watch = true;
+  r.step = step;
+  r.description = std::string(toString(step)) + " from " + nodeName(node) + " towards " +
+                  formatNumber(std::round(radToDeg(leg_direction_map_rad_))) + " deg";
+  return issue(r);
+}
+
+Eigen::Vector2d ExplorationPlanner::odomGoalOf(NodeId node) {
+  return transformPoint(inverse(mapper_->mapFromOdom()), mapper_->graph().node(node).pose.position());
+}
+
+ExplorationRequest ExplorationPlanner::homeTo(NodeId node, ExplorationStep step, const std::string& description) {
+  ExplorationRequest r;
+  r.type = ExplorationRequest::Type::kHome;
+  r.node = node;
+  r.metric_goal_odom = odomGoalOf(node);
+  r.step = step;
+  r.description = description;
+  return issue(r);
+}
+
+ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
+  const Pose2 pose = mapPose();
+  const Eigen::Matrix3d covariance = legCovarianceInMap() + kCovarianceFloor * Eigen::Matrix3d::Identity();
+  while (localize_attempts_ < options_.max_localize_attempts) {
+    const double radius = options_.focus_base_radius_m * std::pow(2.0, localize_attempts_);
+    ++localize_attempts_;
+    ++status_.relocalizations;
+    std::vector<LocalizeCandidate> candidates;
+    try {
+      candidates = mapper_->localize(view, pose, covariance, options_.focus_mahalanobis2, radius);
+    } catch (const InvalidArgument& e) {
+      noteError(e);
+      continue;
+    }
+    for (const LocalizeCandidate& c : candidates) {
+      if (c.similarity < options_.localize_similarity) break;  // sorted, best first
+      return homeTo(c.node, ExplorationStep::kRelocalize,
+                    "relocalize: home to " + nodeName(c.node) + " (d_corr " + formatNumber(c.similarity) + ")");
+    }
+  }
+  return finish("lost");
+}
+
+std::vector<NodeId> ExplorationPlanner::reachable(NodeId from, int max_hops) const {
+  const ViewGraph& g = mapper_->graph();
+  std::vector<int> hops(static_cast<std::size_t>(g.nodeCount()), -1);
+  std::vector<NodeId> out{from};
+  hops[static_cast<std::size_t>(from)] = 0;
+  for (std::size_t q = 0; q < out.size(); ++q) {
+    const NodeId u = out[q];
+    if (max_hops >= 0 && hops[static_cast<std::size_t>(u)] >= max_hops) continue;
+    for (NodeId v : g.traversableNeighbours(u)) {
+      if (hops[static_cast<std::size_t>(v)] >= 0) continue;
+      hops[static_cast<std::size_t>(v)] = hops[static_cast<std::size_t>(u)] + 1;
+      out.push_back(v);
+    }
+  }
+  return out;
+}
+
+std::vector<NodeId> ExplorationPlanner::planRoute(NodeId from, NodeId to) {
+  const ViewGraph& g = mapper_->graph();
+  const std::size_t n = static_cast<std::size_t>(g.nodeCount());
+  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
+  std::vector<NodeId> parent(n, -1);
+  using Item = std::pair<double, NodeId>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  cost[static_cast<std::size_t>(from)] = 0.0;
+  queue.push({0.0, from});
+  while (!queue.empty()) {
+    const auto [c, u] = queue.top();
+    queue.pop();
+    if (c > cost[static_cast<std::size_t>(u)]) continue;
+    if (u == to) break;
+    for (NodeId v : g.traversableNeighbours(u)) {
+      // §4: the number of measurements on an edge is its weight, so routes spread the measurements.
+      const double w = std::max(1, mapper_->measurementsOn(u, v));
+      if (c + w < cost[static_cast<std::size_t>(v)]) {
+        cost[static_cast<std::size_t>(v)] = c + w;
+        parent[static_cast<std::size_t>(v)] = u;
+        queue.push({c + w, v});
+      }
+    }
+  }
+  if (!std::isfinite(cost[static_cast<std::size_t>(to)])) return {};
+  std::vector<NodeId> route;
+  for (NodeId v = to; v != -1; v = parent[static_cast<std::size_t>(v)]) route.push_back(v);
+  std::reverse(route.begin(), route.end());
+  return route;
+}
+
+ExplorationRequest ExplorationPlanner::routeHop() {
+  const NodeId from = route_[0];
+  const NodeId to = route_[1];
+  return homeTo(to, ExplorationStep::kFollow,
+                "follow " + nodeName(from) + " -> " + nodeName(to) + " (" + toString(route_step_) + " at " +
+                    nodeName(route_.back()) + ")");
+}
+
+ExplorationRequest ExplorationPlanner::followRouteTo(NodeId target, ExplorationStep step, NodeId other) {
+  route_ = planRoute(status_.current_node, target);
+  route_step_ = step;
+  route_other_ = other;
+  if (route_.empty()) return {};  // unreachable: the caller draws again
+  if (route_.size() == 1) {
+    route_.clear();
+    return stepAtTarget(target);
+  }
+  return routeHop();
+}
+
+ExplorationRequest ExplorationPlanner::stepAtTarget(NodeId node) {
+  const ViewGraph& g = mapper_->graph();
+  switch (route_step_) {
+    case ExplorationStep::kCloseLoop:
+    case ExplorationStep::kVerify:
+      if (route_other_ >= 0) {
+        return homeTo(route_other_, route_step_,
+                      std::string(toString(route_step_)) + ": " + nodeName(node) + " -> " + nodeName(route_other_));
+      }
+      if (!g.node(node).dead_end_bearings_rad.empty()) {
+        return extendFrom(node, g.node(node).dead_end_bearings_rad.front(), ExplorationStep::kVerify);
+      }
+      break;
+    case ExplorationStep::kRefine:
+    case ExplorationStep::kExtend:
+      return extendFrom(node, nodeOpenAngle(g, node).bisector_rad, route_step_);
+    default:
+      break;
+  }
+  return drawStep();
+}
+
+ExplorationRequest ExplorationPlanner::drawStep() {
+  const NodeId n = status_.current_node;
+  const ViewGraph& g = mapper_->graph();
+  // The end of exploration: no extendable node is left in reach.
+  const std::vector<NodeId> component = reachable(n, -1);
+  NodeId nearest_extendable = -1;
+  for (NodeId v : component) {  // breadth-first order: the first is the nearest in hops
+    if (extendable(v)) {
+      nearest_extendable = v;
+      break;
+    }
+  }
+  if (nearest_extendable < 0) return finish("explored");
+
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const std::vector<NodeId> focus = reachable(n, options_.focus_hops);
+    std::vector<NodeId> extend, refine, verify;
+    std::vector<std::pair<NodeId, NodeId>> loops, non_edges;
+    for (NodeId v : focus) {
+      if (extendable(v)) extend.push_back(v);
+      const OpenAngle open = nodeOpenAngle(g, v);
+      if (open.gap_rad >= options_.refine_angle_rad && tried_refine_.count(v) == 0) refine.push_back(v);
+      if (!g.node(v).dead_end_bearings_rad.empty() && tried_verify_.count(v) == 0) verify.push_back(v);
+      const std::vector<double> bearings = nodeBearings(g, v);
+      for (const ViewNode& w : g.nodes()) {
+        if (w.id == v) continue;
+        const ViewEdge* e = g.findEdge(v, w.id);
+        const std::pair<NodeId, NodeId> key{std::min(v, w.id), std::max(v, w.id)};
+        if (tried_pairs_.count(key) != 0) continue;
+        if (e != nullptr) {
+          if (e->kind == EdgeKind::kNonTraversable && v < w.id) non_edges.push_back({v, w.id});
+          continue;
+        }
+        const Eigen::Vector2d d = w.pose.position() - g.node(v).pose.position();
+        if (d.norm() > options_.loop_distance_m || d.norm() < 1e-3) continue;
+        if (directionOpen(bearings, std::atan2(d.y(), d.x()), options_.min_leg_gap_rad)) loops.push_back({v, w.id});
+      }
+    }
+    const double weights[4] = {loops.empty() ? 0.0 : options_.p_close_loop,
+                               extend.empty() ? 0.0 : options_.p_extend,
+                               (verify.empty() && non_edges.empty()) ? 0.0 : options_.p_verify,
+                               refine.empty() ? 0.0 : options_.p_refine};
+    const double total = weights[0] + weights[1] + weights[2] + weights[3];
+    ExplorationRequest r;
+    if (total <= 0.0) {
+      r = followRouteTo(nearest_extendable, ExplorationStep::kExtend);
+    } else {
+      double u = rng_.uniform(0.0, total);
+      int kind = 0;
+      while (kind < 3 && u >= weights[kind]) u -= weights[kind++];
+      if (weights[kind] <= 0.0) kind = weights[1] > 0.0 ? 1 : 0;  // rounding at the top end
+      if (kind == 0) {
+        const auto pair = loops[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(loops.size()) - 1))];
+        tried_pairs_.insert({std::min(pair.first, pair.second), std::max(pair.first, pair.second)});
+        r = followRouteTo(pair.first, ExplorationStep::kCloseLoop, pair.second);
+      } else if (kind == 1) {
+        r = followRouteTo(extend[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(extend.size()) - 1))],
+                          ExplorationStep::kExtend);
+      } else if (kind == 2) {
+        const int count = static_cast<int>(verify.size() + non_edges.size());
+        const int pick = rng_.uniformInt(0, count - 1);
+        if (pick < static_cast<int>(verify.size())) {
+          const NodeId v = verify[static_cast<std::size_t>(pick)];
+          tried_verify_.insert(v);
+          r = followRouteTo(v, ExplorationStep::kVerify);
+        } else {
+          const auto pair = non_edges[static_cast<std::size_t>(pick) - verify.size()];
+          tried_pairs_.insert(pair);
+          r = followRouteTo(pair.first, ExplorationStep::kVerify, pair.second);
+        }
+      } else {
+        const NodeId v = refine[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(refine.size()) - 1))];
+        tried_refine_.insert(v);
+        r = followRouteTo(v, ExplorationStep::kRefine);
+      }
+    }
+    if (r.type != ExplorationRequest::Type::kFinished || status_.finished) return r;
+  }
+  return finish("explored");
+}
+
+bool ExplorationPlanner::onView(double /*t_s*/, const Snapshot& view) {
+  if (pending_.type != ExplorationRequest::Type::kMove || !pending_.watch || leg_start_ < 0) return false;
+  if (view.values.size() != leg_start_view_.values.size() || view.values.empty()) return false;
+  const double d = relative_.pose().position().norm();
+  double start_similarity = 0.0;
+  try {
+    start_similarity = dCorr(view, leg_start_view_);
+  } catch (const InvalidArgument&) {
+    return false;  // an unusable view: wait for the next one
+  }
+  // Route integration: a view similar to a stored one in the focus region starts a homing trial.
+  if (d >= options_.min_recognition_distance_m) {
+    try {
+      const std::vector<LocalizeCandidate> candidates =
+          mapper_->localize(view, mapPose(), legCovarianceInMap() + kCovarianceFloor * Eigen::Matrix3d::Identity(),
+                            options_.focus_mahalanobis2, options_.focus_base_radius_m);
+      for (const LocalizeCandidate& c : candidates) {
+        if (c.node == leg_start_) continue;
+        if (c.similarity >= options_.recognition_similarity &&
+            c.similarity >= start_similarity + options_.recognition_margin) {
+          recognised_ = c.node;
+          return true;
+        }
+        break;  // best first: the best other node is not similar enough
+      }
+    } catch (const std::exception& e) {
+      noteError(e);
+    }
+  }
+  // Route learning: beyond d_min a dissimilar view is recorded as a new node.
+  if (d >= options_.min_node_distance_m && 1.0 - start_similarity > options_.dissimilarity_threshold) {
+    record_pending_ = true;
+    return true;
+  }
+  return false;
+}
+
+bool ExplorationPlanner::linkLeg(NodeId to, double end_offset_rad, double end_offset_variance) {
+  if (leg_start_ < 0 || leg_start_ == to) return false;
+  const Pose2 rel = relative_.pose();
+  const double u = leg_start_offset_rad_;
+  Eigen::Matrix3d j = Eigen::Matrix3d::Identity();
+  j.topLeftCorner<2, 2>() = rotation(u);
+  PoseRelation relation;
+  relation.from = leg_start_;
+  relation.to = to;
+  const Eigen::Vector2d p = rotation(u) * rel.position();
+  relation.delta = Pose2{p.x(), p.y(), wrapAngle(u + rel.theta - end_offset_rad)};
+  Eigen::Matrix3d c = j * relative_.covariance() * j.transpose();
+  c(2, 2) += leg_start_offset_variance_ + end_offset_variance;
+  c = 0.5 * (c + c.transpose()) + kCovarianceFloor * Eigen::Matrix3d::Identity();
+  relation.covariance = c;
+  try {
+    mapper_->addPoseRelation(relation);
+    HeadingMeasurement heading;
+    heading.from = relation.from;
+    heading.to = relation.to;
+    heading.delta_rad = relation.delta.theta;
+    heading.variance_rad2 = c(2, 2);
+    mapper_->addHeading(heading);
+    if (previous_leg_ && previous_leg_->to == leg_start_) {
+      OdometryLeg first, second;
+      first.from = previous_leg_->from;
+      first.to = previous_leg_->to;
+      first.delta = previous_leg_->delta;
+      first.covariance = previous_leg_->covariance;
+      second.from = relation.from;
+      second.to = relation.to;
+      second.delta = relation.delta;
+      second.covariance = relation.covariance;
+      mapper_->addTriplet(tripletFromLegs(first, second));
+    }
+  } catch (const InvalidArgument& e) {
+    noteError(e);
+  }
+  previous_leg_ = Leg{relation.from, relation.to, relation.delta, relation.covariance};
+  return true;
+}
+
+void ExplorationPlanner::recordNode(const Snapshot& view) {
+  const NodeId id = mapper_->addNode(view, last_odom_, odom_covariance_);
+  linkLeg(id, 0.0, 0.0);
+  resetLegAt(id, 0.0, 0.0);
+  status_.current_node = id;
+  chain_ = true;
+  chain_heading_map_rad_ = leg_direction_map_rad_;
+}
+
+void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
+  const ViewEdge* before = leg_start_ >= 0 && leg_start_ != node ? mapper_->graph().findEdge(leg_start_, node) : nullptr;
+  const bool new_edge = leg_start_ >= 0 && leg_start_ != node && before == nullptr;
+  if (pending_.step == ExplorationStep::kVerify && before != nullptr && before->kind == EdgeKind::kNonTraversable) {
+    mapper_->markEdge(leg_start_, node, EdgeKind::kTraversable);  // the non-edge was wrong
+  }
+  linkLeg(node, heading_offset_rad, options_.heading_offset_variance_rad2);
+  if (new_edge) ++status_.loop_closures;
+  mapper_->recalibrate(node, last_odom_, heading_offset_rad);
+  resetLegAt(node, heading_offset_rad, options_.heading_offset_variance_rad2);
+  status_.current_node = node;
+  localize_attempts_ = 0;
+}
+
+void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const Snapshot& view) {
+  if (pending_.type != ExplorationRequest::Type::kMove) return;
+  const NodeId recognised = recognised_;
+  const bool record = record_pending_;
+  recognised_ = -1;
+  record_pending_ = false;
+  pending_.type = ExplorationRequest::Type::kWait;  // consumed
+  try {
+    if (result == MoveResult::kStopped && recognised >= 0) {
+      status_.current_node = -1;
+      queued_ = homeTo(recognised, ExplorationStep::kCloseLoop,
+                       "route integration: home to " + nodeName(recognised) + " from the leg of " + nodeName(leg_start_));
+      pending_.type = ExplorationRequest::Type::kWait;
+      return;
+    }
+    if ((result == MoveResult::kStopped && record) || result == MoveResult::kReached) {
+      recordNode(view);
+      return;
+    }
+    if (result == MoveResult::kStopped) {  // stopped from outside (pause): off the map until re-localised
+      status_.current_node = -1;
+      return;
+    }
+    // Blocked (or failed) before a new node was recorded: a dead-end edge at the start node, then back.
+    const NodeId start = leg_start_;
+    if (start < 0) {
+      status_.current_node = -1;
+      return;
+    }
+    bool duplicate = false;
+    for (double b : mapper_->graph().node(start).dead_end_bearings_rad) {
+      duplicate = duplicate || angularDistance(b, leg_direction_map_rad_) < kDuplicateDeadEndRad;
+    }
+    if (!duplicate) mapper_->addDeadEnd(start, leg_direction_map_rad_);
+    status_.current_node = -1;
+    queued_ = homeTo(start, ExplorationStep::kReturn, "return to " + nodeName(start) + " after an obstacle");
+    pending_.type = ExplorationRequest::Type::kWait;
+  } catch (const MapperUnavailable& e) {
+    noteError(e);
+    status_.current_node = -1;
+  } catch (const InvalidArgument& e) {
+    noteError(e);
+    status_.current_node = -1;
+  }
+}
+
+void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result, const Snapshot& /*view*/) {
+  if (pending_.type != ExplorationRequest::Type::kHome) return;
+  const NodeId target = pending_.node;
+  pending_.type = ExplorationRequest::Type::kWait;  // consumed
+  ++status_.homing_trials;
+  try {
+    if (result.success && mapper_->graph().hasNode(target)) {
+      ++status_.homing_successes;
+      arriveAt(target, result.heading_offset_rad);
+      if (route_.size() > 1 && route_[1] == target) route_.erase(route_.begin());
+      return;
+    }
+    // §4: a failed trial marks the edge non-traversable and the robot re-localises.
+    if (leg_start_ >= 0 && leg_start_ != target && mapper_->graph().hasNode(target)) {
+      mapper_->markEdge(leg_start_, target, EdgeKind::kNonTraversable);
+    }
+  } catch (const MapperUnavailable& e) {
+    noteError(e);
+  } catch (const InvalidArgument& e) {
+    noteError(e);
+  }
+  route_.clear();
+  status_.current_node = -1;
+}
+
+}  // namespace vgn

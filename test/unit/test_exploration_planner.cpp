@@ -1,0 +1,307 @@
+#include "view_graph_nav/exploration/exploration_planner.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/vision/snapshot_ops.h"
+
+namespace vgn {
+namespace {
+
+// A view with its own pattern: views with different `kind` are dissimilar (d_corr well below 0.9).
+Snapshot view(int kind) {
+  Snapshot s;
+  for (int i = 0; i < 72; ++i) {
+    s.values.push_back(128.0 + 60.0 * std::sin(kTwoPi * (kind + 1) * i / 72.0) + 40.0 * std::cos(0.9 * i * (kind + 2)));
+  }
+  return s;
+}
+
+ExplorationOptions testOptions() {
+  ExplorationOptions o;
+  o.relative_integrator.model.alpha1 = 0.01;
+  o.relative_integrator.model.alpha3 = 0.01;
+  return o;
+}
+
+// Drives the planner's odometry in a straight line from `from` along its heading.
+Pose2 driveStraight(ExplorationPlanner* p, double* t, const Pose2& from, double distance, int steps = 20) {
+  Pose2 pose = from;
+  for (int i = 1; i <= steps; ++i) {
+    pose = applyMotion(from, {0.0, distance * i / steps});
+    *t += 0.1;
+    p->onOdometry(*t, pose, 1e-4 * Eigen::Matrix3d::Identity());
+  }
+  return pose;
+}
+
+Pose2 turnInPlace(ExplorationPlanner* p, double* t, const Pose2& from, double turn) {
+  const Pose2 to{from.x, from.y, wrapAngle(from.theta + turn)};
+  *t += 0.5;
+  p->onOdometry(*t, to, 1e-4 * Eigen::Matrix3d::Identity());
+  return to;
+}
+
+class Planner : public ::testing::Test {
+ protected:
+  GraphMapper graph_mapper;
+  InProcessMapper mapper{&graph_mapper};
+};
+
+TEST(ExplorationOptions, InconsistentValuesAreRefusedNamingTheField) {
+  ExplorationOptions o = testOptions();
+  o.min_node_distance_m = 0.4;
+  try {
+    o.validate();
+    FAIL() << "d_min > d_max accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_node_distance_m"), std::string::npos) << e.what();
+  }
+  o = testOptions();
+  o.p_extend = 0.5;  // sum 1.1
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  o = testOptions();
+  o.max_nodes = -1;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  o = testOptions();
+  o.max_time_s = -5.0;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  EXPECT_NO_THROW(testOptions().validate());
+}
+
+TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
+  YAML::Node n = YAML::Load("{turn_after_node_deg: 90, max_nodes: 12, p_close_loop: 0.25, p_extend: 0.45}");
+  const ExplorationOptions o = parseExplorationOptions(YamlReader(n, "test.yaml"));
+  EXPECT_NEAR(o.turn_after_node_rad, kPi / 2, 1e-12);
+  EXPECT_EQ(o.max_nodes, 12);
+  YAML::Node bad = YAML::Load("{max_node_distance: 0.3}");
+  EXPECT_THROW(parseExplorationOptions(YamlReader(bad, "test.yaml")), ConfigError);
+  YAML::Node inconsistent = YAML::Load("{min_node_distance_m: 0.5}");
+  try {
+    parseExplorationOptions(YamlReader(inconsistent, "test.yaml"));
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("test.yaml"), std::string::npos);
+  }
+}
+
+TEST_F(Planner, FirstRequestRecordsTheStartNodeAndExtendsIt) {
+  ExplorationPlanner p(testOptions(), &mapper, 1);
+  p.start(0.0, {}, Eigen::Matrix3d::Zero());
+  const ExplorationRequest r = p.next(0.0, view(0));
+  EXPECT_EQ(graph_mapper.graph().nodeCount(), 1);
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  EXPECT_TRUE(r.watch);
+  EXPECT_EQ(r.step, ExplorationStep::kExtend);
+  EXPECT_DOUBLE_EQ(r.move.distance_m, testOptions().max_node_distance_m);
+  EXPECT_NEAR(r.move.turn_rad, 0.0, 1e-12);  // a lone node is open towards its own heading
+  EXPECT_EQ(p.status().current_node, 0);
+}
+
+TEST_F(Planner, RouteLearningRecordsDissimilarViewsBeyondDminAndTurnsByBeta) {
+  const ExplorationOptions o = testOptions();
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  Pose2 pose = driveStraight(&p, &t, {}, 0.08);
+  EXPECT_FALSE(p.onView(t, view(1))) << "dissimilar, but closer than d_min";
+  EXPECT_FALSE(p.onView(t, view(0)));
+  pose = driveStraight(&p, &t, pose, 0.06);
+  EXPECT_FALSE(p.onView(t, view(0))) << "beyond d_min but similar to the start node";
+  EXPECT_TRUE(p.onView(t, view(1)));
+  p.onMoveFinished(t, MoveResult::kStopped, view(1));
+  ASSERT_EQ(graph_mapper.graph().nodeCount(), 2);
+  ASSERT_EQ(graph_mapper.graph().poseRelations().size(), 1u);
+  const PoseRelation& rel = graph_mapper.graph().poseRelations()[0];
+  EXPECT_EQ(rel.from, 0);
+  EXPECT_EQ(rel.to, 1);
+  EXPECT_NEAR(rel.delta.x, 0.14, 1e-9);
+  EXPECT_NEAR(rel.delta.y, 0.0, 1e-9);
+  EXPECT_EQ(graph_mapper.graph().headings().size(), 1u);
+  EXPECT_EQ(p.status().current_node, 1);
+  // Next leg: β = 85° counter-clockwise from the direction of the last one.
+  const ExplorationRequest r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  EXPECT_NEAR(r.move.turn_rad, o.turn_after_node_rad, 1e-6);
+  // The second leg gives the triplet (0, 1, 2).
+  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
+  driveStraight(&p, &t, pose, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(2));
+  ASSERT_EQ(graph_mapper.graph().triplets().size(), 1u);
+  const TripletMeasurement& tr = graph_mapper.graph().triplets()[0];
+  EXPECT_EQ(tr.i, 0);
+  EXPECT_EQ(tr.j, 1);
+  EXPECT_EQ(tr.k, 2);
+  EXPECT_NEAR(tr.x_k.x(), 0.14 + o.max_node_distance_m * std::cos(o.turn_after_node_rad), 1e-6);
+  EXPECT_NEAR(tr.x_k.y(), o.max_node_distance_m * std::sin(o.turn_after_node_rad), 1e-6);
+}
+
+TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
+  ExplorationPlanner p(testOptions(), &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, 0.05);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  ASSERT_EQ(graph_mapper.graph().node(0).dead_end_bearings_rad.size(), 1u);
+  EXPECT_NEAR(graph_mapper.graph().node(0).dead_end_bearings_rad[0], 0.0, 1e-12);
+  const ExplorationRequest r = p.next(t, view(3));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.node, 0);
+  EXPECT_EQ(r.step, ExplorationStep::kReturn);
+  ASSERT_TRUE(r.metric_goal_odom.has_value());
+  EXPECT_NEAR(r.metric_goal_odom->norm(), 0.0, 1e-12);
+  // Back at node 0 (turned by 0.2 rad against its snapshot): recalibrated there, extends elsewhere.
+  p.onHomeFinished(t, {true, 0.2, ""}, view(0));
+  EXPECT_EQ(p.status().current_node, 0);
+  EXPECT_EQ(graph_mapper.reference(), 0);
+  const ExplorationRequest again = p.next(t, view(0));
+  ASSERT_EQ(again.type, ExplorationRequest::Type::kMove);
+  EXPECT_GT(std::abs(wrapAngle(again.move.turn_rad + p.mapPose().theta)), degToRad(90.0))
+      << "the dead end closes the old direction";
+}
+
+TEST_F(Planner, SimilarViewInTheFocusRegionClosesALoopAndRecalibrates) {
+  ExplorationOptions o = testOptions();
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  Pose2 pose = driveStraight(&p, &t, {}, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));
+  ExplorationRequest r = p.next(t, view(1));
+  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
+  pose = driveStraight(&p, &t, pose, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(2));
+  r = p.next(t, view(2));
+  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
+  // Heading back towards node 0 …: its view shows up within the focus region.
+  pose = driveStraight(&p, &t, pose, 0.10);
+  EXPECT_FALSE(p.onView(t, view(1))) << "node 1 is outside the focus region (and a different view)";
+  Pose2 back = pose;
+  const Eigen::Vector2d to0 = -pose.position();
+  back.theta = std::atan2(to0.y(), to0.x());
+  p.onOdometry(t, back, Eigen::Matrix3d::Zero());
+  pose = driveStraight(&p, &t, back, to0.norm() - 0.05);
+  EXPECT_TRUE(p.onView(t, view(0)));
+  p.onMoveFinished(t, MoveResult::kStopped, view(0));
+  r = p.next(t, view(0));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.node, 0);
+  EXPECT_EQ(p.status().target_node, 0);
+  p.onHomeFinished(t, {true, 0.1, ""}, view(0));
+  EXPECT_EQ(p.status().loop_closures, 1);
+  EXPECT_NE(graph_mapper.graph().findEdge(0, 2), nullptr);
+  EXPECT_EQ(graph_mapper.reference(), 0);
+  // Recalibrated at node 0 with υ = 0.1: the robot's map heading is the node's heading + υ.
+  EXPECT_NEAR(wrapAngle(p.mapPose().theta - graph_mapper.graph().node(0).pose.theta), 0.1, 1e-9);
+  EXPECT_EQ(p.status().homing_trials, 1);
+  EXPECT_EQ(p.status().homing_successes, 1);
+}
+
+TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
+  ExplorationOptions o = testOptions();
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));  // node 1
+  // Node 1's leg hits an obstacle; the trial home to node 1 fails.
+  p.next(t, view(1));
+  p.onMoveFinished(t, MoveResult::kBlocked, view(4));
+  ExplorationRequest r = p.next(t, view(4));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  p.onHomeFinished(t, {false, 0.0, "too_many_iterations"}, view(4));
+  EXPECT_EQ(p.status().current_node, -1);
+  // No stored view resembles the current one: the region widens max_localize_attempts times, then `lost`.
+  r = p.next(t, view(5));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+  EXPECT_EQ(r.end_reason, "lost");
+  EXPECT_EQ(p.status().relocalizations, o.max_localize_attempts);
+  EXPECT_TRUE(p.status().finished);
+}
+
+TEST_F(Planner, RelocalisationHomesToTheBestMatchingNode) {
+  ExplorationOptions o = testOptions();
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));
+  // A pause (stopped from outside) leaves the robot between nodes; a resumed run re-localises first.
+  p.next(t, view(1));
+  p.onMoveFinished(t, MoveResult::kStopped, view(1));
+  p.start(t, {o.max_node_distance_m, 0.0, 0.0}, Eigen::Matrix3d::Zero());
+  const ExplorationRequest r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.node, 1);
+  EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+}
+
+TEST_F(Planner, NodeBudgetEndsTheRun) {
+  ExplorationOptions o = testOptions();
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero(), 2);
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));
+  const ExplorationRequest r = p.next(t, view(1));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+  EXPECT_EQ(r.end_reason, "node_budget");
+  // A finished planner keeps answering the same.
+  EXPECT_EQ(p.next(t, view(1)).end_reason, "node_budget");
+  EXPECT_THROW(p.start(t, {}, Eigen::Matrix3d::Zero(), -1), InvalidArgument);
+}
+
+// A mapper that is down: every call throws MapperUnavailable.
+class DownMapper : public MapperClient {
+ public:
+  NodeId addNode(const Snapshot&, const Pose2&, const Eigen::Matrix3d&) override { throw down(); }
+  void addPoseRelation(const PoseRelation&) override { throw down(); }
+  void addTriplet(const TripletMeasurement&) override { throw down(); }
+  void addHeading(const HeadingMeasurement&) override { throw down(); }
+  void markEdge(NodeId, NodeId, EdgeKind) override { throw down(); }
+  void addDeadEnd(NodeId, double) override { throw down(); }
+  void recalibrate(NodeId, const Pose2&, double) override { throw down(); }
+  std::vector<LocalizeCandidate> localize(const Snapshot&, const Pose2&, const Eigen::Matrix3d&, double,
+                                          double) override {
+    throw down();
+  }
+  const ViewGraph& graph() override { return empty_; }
+  Pose2 mapFromOdom() override { return {}; }
+  int measurementsOn(NodeId, NodeId) override { return 0; }
+
+ private:
+  static MapperUnavailable down() { return MapperUnavailable("graph_mapper: add_node did not answer"); }
+  ViewGraph empty_;
+};
+
+TEST(PlannerWithoutMapper, WaitsForTheMapperAndEventuallyGivesUp) {
+  DownMapper down;
+  ExplorationPlanner p(testOptions(), &down, 1);
+  p.start(0.0, {}, Eigen::Matrix3d::Zero());
+  ExplorationRequest r = p.next(0.0, view(0));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kWait);
+  EXPECT_NE(p.status().last_error.find("did not answer"), std::string::npos);
+  int waits = 1;
+  while (r.type == ExplorationRequest::Type::kWait && waits < 1000) {
+    r = p.next(1.0 * waits, view(0));
+    ++waits;
+  }
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+  EXPECT_EQ(r.end_reason, "mapper_unavailable");
+  EXPECT_LT(waits, 1000);
+}
+
+TEST(PlannerWithoutMapper, NullMapperIsRefused) {
+  EXPECT_THROW(ExplorationPlanner(testOptions(), nullptr, 1), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace vgn

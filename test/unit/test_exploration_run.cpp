@@ -1,0 +1,115 @@
+#include "view_graph_nav/experiments/exploration_run.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/graph/view_graph_io.h"
+
+namespace vgn {
+namespace {
+
+Arena smallArena() {
+  ArenaGeneratorOptions g;
+  g.name = "small";
+  g.width_m = 1.4;
+  g.height_m = 1.4;
+  g.min_obstacles = 4;
+  g.max_obstacles = 6;
+  g.start_free_radius_m = 0.2;
+  return generateArena(g, 5);
+}
+
+ExplorationRunOptions runOptions(int max_nodes) {
+  ExplorationRunOptions o;
+  o.planner.max_nodes = max_nodes;
+  return o;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool connected(const ViewGraph& g) {
+  if (g.nodeCount() == 0) return true;
+  std::vector<bool> seen(static_cast<std::size_t>(g.nodeCount()), false);
+  std::vector<NodeId> queue{0};
+  seen[0] = true;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    for (NodeId v : g.neighbours(queue[q])) {
+      if (!seen[static_cast<std::size_t>(v)]) {
+        seen[static_cast<std::size_t>(v)] = true;
+        queue.push_back(v);
+      }
+    }
+  }
+  return queue.size() == static_cast<std::size_t>(g.nodeCount());
+}
+
+TEST(ExplorationRun, SmallArenaToANodeBudgetIsConnectedAccurateAndReproducible) {
+  const Arena arena = smallArena();
+  const RobotDescription robot;
+  const ExplorationRecord a = runExploration(arena, robot, arena.start, runOptions(12), 3);
+  EXPECT_EQ(a.status.end_reason, "node_budget");
+  EXPECT_EQ(a.graph.nodeCount(), 12);
+  EXPECT_EQ(a.node_truth.size(), 12u);
+  EXPECT_TRUE(connected(a.graph));
+  const ExplorationSummary s = summarizeExploration(a, robot.drive.body_radius_m);
+  EXPECT_LT(s.node_rmse_rigid_cm, 5.0);
+  EXPECT_GT(s.coverage, 0.0);
+  EXPECT_GE(s.edges, s.nodes - 1);
+  EXPECT_GT(s.distance_m, 1.0);
+  EXPECT_LE(s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm + 5.0);
+
+  // Same seed → the same graph file, byte for byte.
+  const ExplorationRecord b = runExploration(arena, robot, arena.start, runOptions(12), 3);
+  const std::string dir = (std::filesystem::temp_directory_path() / "vgn_test_exploration_run").string();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  saveViewGraph(a.graph, dir + "/a.yaml");
+  saveViewGraph(b.graph, dir + "/b.yaml");
+  EXPECT_EQ(readFile(dir + "/a.yaml"), readFile(dir + "/b.yaml"));
+  // Another seed is another run.
+  const ExplorationRecord c = runExploration(arena, robot, arena.start, runOptions(12), 4);
+  saveViewGraph(c.graph, dir + "/c.yaml");
+  EXPECT_NE(readFile(dir + "/a.yaml"), readFile(dir + "/c.yaml"));
+
+  writeExplorationResults(a, s, dir + "/out");
+  for (const char* f : {"summary.yaml", "fig8.png", "fig9.png", "fig10a.png", "nodes_truth.tum", "nodes_estimated.tum",
+                        "trajectory_truth.tum", "trajectory_estimated.tum", "trajectory_uncalibrated.tum", "graph.yaml"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
+  }
+  const YAML::Node summary = YAML::LoadFile(dir + "/out/summary.yaml");
+  for (const char* key : {"nodes", "edges", "dead_ends", "loop_closures", "homing_trials", "homing_successes",
+                          "coverage", "node_rmse_rigid_cm", "node_scale", "heading_error_max_deg",
+                          "heading_error_p95_deg", "trajectory_error_p95_cm", "uncalibrated_trajectory_error_p95_cm",
+                          "distance_m", "sim_time_s", "wall_time_s", "end_reason"}) {
+    EXPECT_TRUE(summary[key].IsDefined()) << key;
+  }
+  EXPECT_EQ(summary["nodes"].as<int>(), 12);
+  // The saved graph loads again (load_graph, vgn optimize).
+  EXPECT_TRUE(loadViewGraph(dir + "/out/graph.yaml") == a.graph);
+}
+
+TEST(ExplorationRun, StartInsideAnObstacleIsRefused) {
+  Arena arena = smallArena();
+  const RobotDescription robot;
+  const Pose2 inside{arena.obstacles[0].center_m.x(), arena.obstacles[0].center_m.y(), 0.0};
+  EXPECT_THROW(runExploration(arena, robot, inside, runOptions(3), 1), InvalidArgument);
+}
+
+TEST(ExplorationRun, InvalidOptionsAreRefusedBeforeRunning) {
+  const Arena arena = smallArena();
+  ExplorationRunOptions o = runOptions(3);
+  o.planner.min_node_distance_m = 1.0;
+  EXPECT_THROW(runExploration(arena, RobotDescription{}, arena.start, o, 1), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace vgn
