@@ -4,7 +4,7 @@ planner:
   # route learning (paper §4; notes §6/§7)
   min_node_distance_m: 0.12        # d_min
   max_node_distance_m: 0.30        # d_max: a node is always recorded this far from the last one
-  dissimilarity_threshold: 0.08    # 1 - d_corr to the leg's start node that records a node beyond d_min
+  dissimilarity_threshold: 0.15    # 1 - d_corr to the leg's start node that records a node beyond d_min
   turn_after_node_deg: 85.0        # beta of Fig. 5b, always counter-clockwise
   extendable_angle_deg: 100.0      # largest open angle that makes a node extendable
   min_leg_gap_deg: 40.0            # a beta-turned leg keeps this much from the node's other edges
@@ -17,7 +17,9 @@ planner:
   focus_base_radius_m: 0.20
   # re-localisation
   localize_similarity: 0.85
-  max_localize_attempts: 4         # the region's radius doubles with every attempt
+  max_localize_attempts: 6         # one homing trial each; the region's radius doubles every attempt
+  optimize_every_nodes: 10         # batch optimisation of the whole graph every this many nodes (0: relaxation only)
+  optimize_method: se2
   # route following (exploration steps drawn at a node that cannot be extended)
   focus_hops: 4
   p_close_loop: 0.3

@@ -214,6 +214,9 @@ void writeExplorationResults(const ExplorationRecord& r, const ExplorationSummar
   writeTum(folder + "/trajectory_estimated.tum", estimated_world);
   writeTum(folder + "/trajectory_uncalibrated.tum", inWorld(r.trajectory_uncalibrated, r.world_from_map));
   saveViewGraph(r.graph, folder + "/graph.yaml");
+  std::string events = "t_s,event,step,node,detail\n";
+  for (const std::string& e : r.events) events += e + "\n";
+  writeFileAtomically(folder + "/events.csv", events);
 
   // Fig. 8: the true trajectory with the path integrator, (a) without and (b) with recalibration.
   const Pose2 identity;

@@ -95,6 +95,9 @@ ExplorationRecord runExploration(const Arena& arena, const RobotDescription& rob
     record.trajectory_estimated.push_back({t, compose(mapper.mapFromOdom(), odometry.pose())});
     record.trajectory_uncalibrated.push_back({t, odometry.pose()});
   };
+  auto event = [&](double t, const std::string& what, const std::string& step, NodeId node, const std::string& detail) {
+    record.events.push_back(formatNumber(t) + "," + what + "," + step + "," + std::to_string(node) + "," + detail);
+  };
   auto noteNewNodes = [&]() {
     while (static_cast<int>(record.node_truth.size()) < mapper.graph().nodeCount()) {
       record.node_truth.push_back(sim.pose());
@@ -160,11 +163,19 @@ ExplorationRecord runExploration(const Arena& arena, const RobotDescription& rob
       }
     } else if (phase == Phase::kSettling && t >= settle_until) {
       const Snapshot view = render();
-      if (pending == Pending::kMove) planner.onMoveFinished(t, move_result, view);
-      if (pending == Pending::kHome) planner.onHomeFinished(t, home_result, view);
+      if (pending == Pending::kMove) {
+        event(t, "move_result", toString(request.step), planner.status().current_node, toString(move_result));
+        planner.onMoveFinished(t, move_result, view);
+      }
+      if (pending == Pending::kHome) {
+        event(t, "home_result", toString(request.step), request.node,
+              home_result.success ? "success" : home_result.reason);
+        planner.onHomeFinished(t, home_result, view);
+      }
       noteNewNodes();
       request = planner.next(t, view);
       noteNewNodes();
+      event(t, toString(request.type), toString(request.step), request.node, request.description);
       pending = Pending::kNone;
       switch (request.type) {
         case ExplorationRequest::Type::kMove:

@@ -48,6 +48,10 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "localize_similarity", "a number in [-1, 1]", formatNumber(localize_similarity));
   }
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
+  requireAtLeast(kWhere, "optimize_every_nodes", optimize_every_nodes, 0);
+  if (optimize_method != "se2" && optimize_method != "triplet-batch") {
+    throwExpected(kWhere, "optimize_method", "se2 or triplet-batch", "'" + optimize_method + "'");
+  }
   requireAtLeast(kWhere, "focus_hops", focus_hops, 1);
   requireUnit("p_close_loop", p_close_loop);
   requireUnit("p_extend", p_extend);
@@ -69,7 +73,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
                        "extendable_angle_deg", "min_leg_gap_deg", "max_extensions_per_node",
                        "recognition_similarity", "recognition_margin", "min_recognition_distance_m",
                        "focus_mahalanobis2", "focus_base_radius_m", "localize_similarity", "max_localize_attempts",
-                       "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
+                       "optimize_every_nodes", "optimize_method", "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
                        "refine_angle_deg", "heading_offset_stddev_deg", "max_nodes", "max_time_s"});
   ExplorationOptions o;
   o.min_node_distance_m = r.optionalDouble("min_node_distance_m", o.min_node_distance_m);
@@ -86,6 +90,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.focus_base_radius_m = r.optionalDouble("focus_base_radius_m", o.focus_base_radius_m);
   o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
   o.max_localize_attempts = r.optionalInt("max_localize_attempts", o.max_localize_attempts);
+  o.optimize_every_nodes = r.optionalInt("optimize_every_nodes", o.optimize_every_nodes);
+  o.optimize_method = r.optionalString("optimize_method", o.optimize_method);
   o.focus_hops = r.optionalInt("focus_hops", o.focus_hops);
   o.p_close_loop = r.optionalDouble("p_close_loop", o.p_close_loop);
   o.p_extend = r.optionalDouble("p_extend", o.p_extend);

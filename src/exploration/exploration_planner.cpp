@@ -281,26 +281,52 @@ ExplorationRequest ExplorationPlanner::homeTo(NodeId node, ExplorationStep step,
 }
 
 ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
+  if (localize_attempts_ >= options_.max_localize_attempts) return finish("lost");
   const Pose2 pose = mapPose();
   const Eigen::Matrix3d covariance = legCovarianceInMap() + kCovarianceFloor * Eigen::Matrix3d::Identity();
-  while (localize_attempts_ < options_.max_localize_attempts) {
-    const double radius = options_.focus_base_radius_m * std::pow(2.0, localize_attempts_);
-    ++localize_attempts_;
-    ++status_.relocalizations;
-    std::vector<LocalizeCandidate> candidates;
-    try {
-      candidates = mapper_->localize(view, pose, covariance, options_.focus_mahalanobis2, radius);
-    } catch (const InvalidArgument& e) {
-      noteError(e);
-      continue;
-    }
-    for (const LocalizeCandidate& c : candidates) {
-      if (c.similarity < options_.localize_similarity) break;  // sorted, best first
-      return homeTo(c.node, ExplorationStep::kRelocalize,
-                    "relocalize: home to " + nodeName(c.node) + " (d_corr " + formatNumber(c.similarity) + ")");
+  const double radius = options_.focus_base_radius_m * std::pow(2.0, localize_attempts_);
+  ++localize_attempts_;
+  ++status_.relocalizations;
+  std::vector<LocalizeCandidate> candidates;
+  try {
+    candidates = mapper_->localize(view, pose, covariance, options_.focus_mahalanobis2, radius);
+  } catch (const InvalidArgument& e) {
+    noteError(e);
+  }
+  // Nothing new in the region: the failed targets may be tried again from where the robot is now.
+  bool untried = false;
+  for (const LocalizeCandidate& c : candidates) untried = untried || failed_targets_.count(c.node) == 0;
+  if (!untried) failed_targets_.clear();
+  for (const LocalizeCandidate& c : candidates) {
+    if (c.similarity < options_.localize_similarity) break;  // sorted, best first
+    if (failed_targets_.count(c.node) != 0) continue;  // not the node a trial just failed to reach
+    return homeTo(c.node, ExplorationStep::kRelocalize,
+                  "relocalize: home to " + nodeName(c.node) + " (d_corr " + formatNumber(c.similarity) + ")");
+  }
+  // No view is similar enough: the nearest node by the estimate, with its metric vector.
+  NodeId nearest = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (const LocalizeCandidate& c : candidates) {
+    const double d = (mapper_->graph().node(c.node).pose.position() - pose.position()).norm();
+    if (failed_targets_.count(c.node) == 0 && d < best) {
+      best = d;
+      nearest = c.node;
     }
   }
-  return finish("lost");
+  if (nearest < 0) return relocalize(view);  // an empty region: the next attempt widens it
+  return homeTo(nearest, ExplorationStep::kRelocalize,
+                "relocalize: home to the nearest " + nodeName(nearest) + " (" + formatNumber(std::round(100 * best)) +
+                    " cm by the estimate)");
+}
+
+void ExplorationPlanner::optimizeIfDue() {
+  const int n = mapper_->graph().nodeCount();
+  if (options_.optimize_every_nodes <= 0 || n == 0 || n % options_.optimize_every_nodes != 0) return;
+  try {
+    mapper_->optimize(options_.optimize_method);
+  } catch (const InvalidArgument& e) {
+    noteError(e);
+  }
 }
 
 std::vector<NodeId> ExplorationPlanner::reachable(NodeId from, int max_hops) const {
@@ -503,9 +529,26 @@ bool ExplorationPlanner::onView(double /*t_s*/, const Snapshot& view) {
       noteError(e);
     }
   }
-  // Route learning: beyond d_min a dissimilar view is recorded as a new node.
+  // Route learning: beyond d_min a dissimilar view is recorded as a new node — unless the estimate says
+  // the place is mapped already (a node closer than d_min): then the robot homes to that node instead
+  // (§4: at a global scope distinctiveness comes from the pose estimates), which keeps the node density
+  // bounded and closes the loop.
   if (d >= options_.min_node_distance_m && 1.0 - start_similarity > options_.dissimilarity_threshold) {
-    record_pending_ = true;
+    const Eigen::Vector2d here = mapPose().position();
+    NodeId nearest = -1;
+    double best = options_.min_node_distance_m;
+    for (const ViewNode& n : mapper_->graph().nodes()) {
+      const double dn = (n.pose.position() - here).norm();
+      if (n.id != leg_start_ && dn < best) {
+        best = dn;
+        nearest = n.id;
+      }
+    }
+    if (nearest >= 0) {
+      recognised_ = nearest;
+    } else {
+      record_pending_ = true;
+    }
     return true;
   }
   return false;
@@ -556,6 +599,7 @@ bool ExplorationPlanner::linkLeg(NodeId to, double end_offset_rad, double end_of
 void ExplorationPlanner::recordNode(const Snapshot& view) {
   const NodeId id = mapper_->addNode(view, last_odom_, odom_covariance_);
   linkLeg(id, 0.0, 0.0);
+  optimizeIfDue();
   resetLegAt(id, 0.0, 0.0);
   status_.current_node = id;
   chain_ = true;
@@ -574,6 +618,7 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   resetLegAt(node, heading_offset_rad, options_.heading_offset_variance_rad2);
   status_.current_node = node;
   localize_attempts_ = 0;
+  failed_targets_.clear();
 }
 
 void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const Snapshot& view) {
@@ -635,6 +680,7 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
       return;
     }
     // §4: a failed trial marks the edge non-traversable and the robot re-localises.
+    failed_targets_.insert(target);
     if (leg_start_ >= 0 && leg_start_ != target && mapper_->graph().hasNode(target)) {
       mapper_->markEdge(leg_start_, target, EdgeKind::kNonTraversable);
     }

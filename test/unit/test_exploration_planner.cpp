@@ -217,8 +217,18 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   p.onHomeFinished(t, {false, 0.0, "too_many_iterations"}, view(4));
   EXPECT_EQ(p.status().current_node, -1);
-  // No stored view resembles the current one: the region widens max_localize_attempts times, then `lost`.
-  r = p.next(t, view(5));
+  // No stored view resembles the current one: the nearest node by the estimate, one trial per attempt
+  // (the region widening each time), and `lost` once max_localize_attempts trials have failed.
+  int trials = 0;
+  for (;;) {
+    r = p.next(t, view(5));
+    if (r.type != ExplorationRequest::Type::kHome) break;
+    EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+    ++trials;
+    p.onHomeFinished(t, {false, 0.0, "repeated_avoidance"}, view(5));
+    ASSERT_LE(trials, o.max_localize_attempts);
+  }
+  EXPECT_EQ(trials, o.max_localize_attempts);
   EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
   EXPECT_EQ(r.end_reason, "lost");
   EXPECT_EQ(p.status().relocalizations, o.max_localize_attempts);
@@ -273,6 +283,7 @@ class DownMapper : public MapperClient {
                                           double) override {
     throw down();
   }
+  void optimize(const std::string&) override { throw down(); }
   const ViewGraph& graph() override { return empty_; }
   Pose2 mapFromOdom() override { return {}; }
   int measurementsOn(NodeId, NodeId) override { return 0; }

@@ -82,7 +82,7 @@ TEST(ExplorationRun, SmallArenaToANodeBudgetIsConnectedAccurateAndReproducible) 
 
   writeExplorationResults(a, s, dir + "/out");
   for (const char* f : {"summary.yaml", "fig8.png", "fig9.png", "fig10a.png", "nodes_truth.tum", "nodes_estimated.tum",
-                        "trajectory_truth.tum", "trajectory_estimated.tum", "trajectory_uncalibrated.tum", "graph.yaml"}) {
+                        "trajectory_truth.tum", "trajectory_estimated.tum", "trajectory_uncalibrated.tum", "events.csv", "graph.yaml"}) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
   }
   const YAML::Node summary = YAML::LoadFile(dir + "/out/summary.yaml");

@@ -58,6 +58,8 @@ struct ExplorationRecord {
   std::vector<StampedPose> trajectory_estimated;     // map → odom ⊕ odometry (map frame)
   std::vector<StampedPose> trajectory_uncalibrated;  // odometry alone (odom frame = map frame at start)
   ExplorationStatus status;
+  // One line per request and per outcome: "t_s,event,step,node,detail" (events.csv).
+  std::vector<std::string> events;
   double distance_m = 0.0;   // true path length
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;
@@ -97,7 +99,7 @@ ExplorationSummary summarizeExploration(const ExplorationRecord& record, double 
 
 // Writes into `folder` (created if missing), each file atomically: summary.yaml, fig8.png, fig9.png,
 // fig10a.png, nodes_truth.tum, nodes_estimated.tum, trajectory_truth.tum, trajectory_estimated.tum,
-// trajectory_uncalibrated.tum (all in the world frame) and graph.yaml (the project's view-graph file).
+// trajectory_uncalibrated.tum (all in the world frame), events.csv and graph.yaml (the project's view-graph file).
 void writeExplorationResults(const ExplorationRecord& record, const ExplorationSummary& summary,
                              const std::string& folder);
 

@@ -62,7 +62,7 @@ struct ExplorationOptions {
   // Route learning (§4; notes §6/§7).
   double min_node_distance_m = 0.12;         // d_min
   double max_node_distance_m = 0.30;         // d_max
-  double dissimilarity_threshold = 0.08;     // 1 − d_corr to the leg's start node that records a node beyond d_min
+  double dissimilarity_threshold = 0.15;     // 1 − d_corr to the leg's start node that records a node beyond d_min
   double turn_after_node_rad = degToRad(85.0);  // β of Fig. 5b, always counter-clockwise
   double extendable_angle_rad = degToRad(100.0);  // largest open angle that makes a node extendable
   double min_leg_gap_rad = degToRad(40.0);   // a β-turned leg must keep this much from the node's other bearings
@@ -73,9 +73,13 @@ struct ExplorationOptions {
   double min_recognition_distance_m = 0.06;  // leg length before views are compared with other nodes
   double focus_mahalanobis2 = 5.99;          // 95 % region of the leg covariance (2 dof)
   double focus_base_radius_m = 0.20;
-  // Re-localisation.
+  // Re-localisation: one homing trial per attempt, to the most similar node in a region whose radius
+  // doubles with every attempt (or, when none is similar enough, to the nearest node by the estimate).
   double localize_similarity = 0.85;
-  int max_localize_attempts = 4;             // the region's radius doubles with every attempt
+  int max_localize_attempts = 6;
+  // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
+  int optimize_every_nodes = 10;
+  std::string optimize_method = "se2";
   // Route following.
   int focus_hops = 4;
   double p_close_loop = 0.3;
@@ -209,6 +213,7 @@ class ExplorationPlanner {
   void recordNode(const Snapshot& view);
   void arriveAt(NodeId node, double heading_offset_rad);
   void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2);
+  void optimizeIfDue();
   // Adds the leg's pose relation, heading and (with the previous leg) triplet; false when there is
   // no leg to link (no start node, or the leg returned to it).
   bool linkLeg(NodeId to, double end_offset_rad, double end_offset_variance_rad2);
@@ -256,6 +261,7 @@ class ExplorationPlanner {
   std::set<std::pair<NodeId, NodeId>> tried_pairs_;
   std::set<NodeId> tried_verify_;
   std::set<NodeId> tried_refine_;
+  std::set<NodeId> failed_targets_;  // homing targets that failed since the robot last stood at a node
 };
 
 }  // namespace vgn

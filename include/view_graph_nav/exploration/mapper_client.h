@@ -6,6 +6,7 @@
 #pragma once
 
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -42,6 +43,9 @@ class MapperClient {
   virtual std::vector<LocalizeCandidate> localize(const Snapshot& snapshot, const Pose2& map_pose,
                                                   const Eigen::Matrix3d& covariance, double mahalanobis2,
                                                   double radius_m) = 0;
+  // Batch optimisation of the whole graph ("triplet-batch" or "se2"); throws InvalidArgument when the
+  // solver fails.
+  virtual void optimize(const std::string& method) = 0;
   // The current graph and map → odom (refreshed from the mapper when they may have changed).
   virtual const ViewGraph& graph() = 0;
   virtual Pose2 mapFromOdom() = 0;
@@ -71,6 +75,7 @@ class InProcessMapper : public MapperClient {
                                           double radius_m) override {
     return mapper_->localize(snapshot, map_pose, covariance, mahalanobis2, radius_m);
   }
+  void optimize(const std::string& method) override { mapper_->optimize(method); }
   const ViewGraph& graph() override { return mapper_->graph(); }
   Pose2 mapFromOdom() override { return mapper_->mapFromOdom(); }
   int measurementsOn(NodeId a, NodeId b) override { return mapper_->measurementsOn(a, b); }
