@@ -20,6 +20,8 @@ planner:
   max_localize_attempts: 6         # one homing trial each; the region's radius doubles every attempt
   optimize_every_nodes: 10         # batch optimisation of the whole graph every this many nodes (0: relaxation only)
   optimize_method: se2
+  escape_distance_m: 0.08          # after a trial ended by repeated avoidance: turn round, drive this far
+  max_record_proximity: 60.0       # raw IR counts above which no node is recorded (keeps nodes clear of obstacles)
   # route following (exploration steps drawn at a node that cannot be extended)
   focus_hops: 4
   p_close_loop: 0.3

@@ -121,7 +121,10 @@ ExplorationRecord runExploration(const Arena& arena, const RobotDescription& rob
   while (phase != Phase::kDone && sim.steps() < max_steps) {
     sim.step(&out);
     if (out.encoders_due) odometry.addTicks(out.ticks.left, out.ticks.right, encoder_dt_s, &why);
-    if (out.ir_due) ir = out.ir;
+    if (out.ir_due) {
+      ir = out.ir;
+      planner.onProximity(ir);
+    }
     const long n = sim.steps();
     const double t = sim.time_s();
     record.distance_m += (sim.pose().position() - last_position).norm();

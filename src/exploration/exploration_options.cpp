@@ -49,6 +49,8 @@ void ExplorationOptions::validate() const {
   }
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
   requireAtLeast(kWhere, "optimize_every_nodes", optimize_every_nodes, 0);
+  requireNonNegative(kWhere, "escape_distance_m", escape_distance_m);
+  requireNonNegative(kWhere, "max_record_proximity", max_record_proximity);
   if (optimize_method != "se2" && optimize_method != "triplet-batch") {
     throwExpected(kWhere, "optimize_method", "se2 or triplet-batch", "'" + optimize_method + "'");
   }
@@ -73,7 +75,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
                        "extendable_angle_deg", "min_leg_gap_deg", "max_extensions_per_node",
                        "recognition_similarity", "recognition_margin", "min_recognition_distance_m",
                        "focus_mahalanobis2", "focus_base_radius_m", "localize_similarity", "max_localize_attempts",
-                       "optimize_every_nodes", "optimize_method", "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
+                       "optimize_every_nodes", "optimize_method", "escape_distance_m", "max_record_proximity", "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
                        "refine_angle_deg", "heading_offset_stddev_deg", "max_nodes", "max_time_s"});
   ExplorationOptions o;
   o.min_node_distance_m = r.optionalDouble("min_node_distance_m", o.min_node_distance_m);
@@ -92,6 +94,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.max_localize_attempts = r.optionalInt("max_localize_attempts", o.max_localize_attempts);
   o.optimize_every_nodes = r.optionalInt("optimize_every_nodes", o.optimize_every_nodes);
   o.optimize_method = r.optionalString("optimize_method", o.optimize_method);
+  o.escape_distance_m = r.optionalDouble("escape_distance_m", o.escape_distance_m);
+  o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.focus_hops = r.optionalInt("focus_hops", o.focus_hops);
   o.p_close_loop = r.optionalDouble("p_close_loop", o.p_close_loop);
   o.p_extend = r.optionalDouble("p_extend", o.p_extend);

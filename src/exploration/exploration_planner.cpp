@@ -222,7 +222,30 @@ void ExplorationPlanner::resetLegAt(NodeId node, double heading_offset_rad, doub
 
 bool ExplorationPlanner::extendable(NodeId node) {
   if (extensionsOf(node) >= options_.max_extensions_per_node) return false;
-  return nodeOpenAngle(mapper_->graph(), node).gap_rad >= options_.extendable_angle_rad;
+  return openAngle(node, true).gap_rad >= options_.extendable_angle_rad;
+}
+
+std::vector<double> ExplorationPlanner::bearingsOf(NodeId node, bool with_nearby) {
+  const ViewGraph& g = mapper_->graph();
+  std::vector<double> b = nodeBearings(g, node);
+  const auto it = closed_directions_.find(node);
+  if (it != closed_directions_.end()) b.insert(b.end(), it->second.begin(), it->second.end());
+  if (with_nearby) {
+    // For extension, space that other nodes already cover is not unknown: unlinked nodes within d_max
+    // close their direction as well.
+    const Eigen::Vector2d p = g.node(node).pose.position();
+    for (const ViewNode& other : g.nodes()) {
+      const Eigen::Vector2d d = other.pose.position() - p;
+      const double r = d.norm();
+      if (other.id == node || r < 1e-3 || r > options_.max_node_distance_m) continue;
+      if (g.findEdge(node, other.id) == nullptr) b.push_back(std::atan2(d.y(), d.x()));
+    }
+  }
+  return b;
+}
+
+OpenAngle ExplorationPlanner::openAngle(NodeId node, bool with_nearby) {
+  return largestOpenAngle(bearingsOf(node, with_nearby), mapper_->graph().node(node).pose.theta);
 }
 
 int ExplorationPlanner::extensionsOf(NodeId node) const {
@@ -232,7 +255,6 @@ int ExplorationPlanner::extensionsOf(NodeId node) const {
 
 ExplorationRequest ExplorationPlanner::decideAtNode() {
   const NodeId n = status_.current_node;
-  const ViewGraph& g = mapper_->graph();
   if (route_.size() > 1 && route_.front() == n) return routeHop();
   if (route_.size() == 1 && route_.front() == n) {
     route_.clear();
@@ -244,11 +266,11 @@ ExplorationRequest ExplorationPlanner::decideAtNode() {
     chain_ = false;
     const double direction = wrapAngle(chain_heading_map_rad_ + options_.turn_after_node_rad);
     if (extensionsOf(n) < options_.max_extensions_per_node &&
-        directionOpen(nodeBearings(g, n), direction, options_.min_leg_gap_rad)) {
+        directionOpen(bearingsOf(n, true), direction, options_.min_leg_gap_rad)) {
       return extendFrom(n, direction, ExplorationStep::kExtend);
     }
   }
-  if (extendable(n)) return extendFrom(n, nodeOpenAngle(g, n).bisector_rad, ExplorationStep::kExtend);
+  if (extendable(n)) return extendFrom(n, openAngle(n, true).bisector_rad, ExplorationStep::kExtend);
   return drawStep();
 }
 
@@ -282,6 +304,13 @@ ExplorationRequest ExplorationPlanner::homeTo(NodeId node, ExplorationStep step,
 
 ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
   if (localize_attempts_ >= options_.max_localize_attempts) return finish("lost");
+  if (localize_attempts_ == 0 && leg_start_ >= 0 && failed_targets_.count(leg_start_) == 0 &&
+      mapper_->graph().hasNode(leg_start_)) {
+    // First back to the node the robot last stood at: the way there is the one it has just driven.
+    ++localize_attempts_;
+    ++status_.relocalizations;
+    return homeTo(leg_start_, ExplorationStep::kRelocalize, "relocalize: back to " + nodeName(leg_start_));
+  }
   const Pose2 pose = mapPose();
   const Eigen::Matrix3d covariance = legCovarianceInMap() + kCovarianceFloor * Eigen::Matrix3d::Identity();
   const double radius = options_.focus_base_radius_m * std::pow(2.0, localize_attempts_);
@@ -411,8 +440,9 @@ ExplorationRequest ExplorationPlanner::stepAtTarget(NodeId node) {
       }
       break;
     case ExplorationStep::kRefine:
+      return extendFrom(node, openAngle(node, false).bisector_rad, route_step_);
     case ExplorationStep::kExtend:
-      return extendFrom(node, nodeOpenAngle(g, node).bisector_rad, route_step_);
+      return extendFrom(node, openAngle(node, true).bisector_rad, route_step_);
     default:
       break;
   }
@@ -431,7 +461,29 @@ ExplorationRequest ExplorationPlanner::drawStep() {
       break;
     }
   }
-  if (nearest_extendable < 0) return finish("explored");
+  if (nearest_extendable < 0) {
+    // None over traversable edges: the nearest extendable node anywhere, straight by its metric vector.
+    NodeId nearest = -1;
+    double best = std::numeric_limits<double>::infinity();
+    const Eigen::Vector2d here = g.node(n).pose.position();
+    for (const ViewNode& v : g.nodes()) {
+      const double d = (v.pose.position() - here).norm();
+      const ViewEdge* e = g.findEdge(n, v.id);
+      if (v.id != n && d < best && failed_targets_.count(v.id) == 0 && direct_failures_[v.id] < 2 &&
+          (e == nullptr || e->kind == EdgeKind::kTraversable) && extendable(v.id)) {
+        best = d;
+        nearest = v.id;
+      }
+    }
+    if (nearest < 0) return finish("explored");
+    ++direct_failures_[nearest];  // counted as tried until the robot gets there
+    route_ = {n, nearest};
+    route_step_ = ExplorationStep::kExtend;
+    route_other_ = -1;
+    return homeTo(nearest, ExplorationStep::kFollow,
+                  "no route: straight to the nearest extendable " + nodeName(nearest) + " (" +
+                      formatNumber(std::round(100 * best)) + " cm)");
+  }
 
   for (int attempt = 0; attempt < 8; ++attempt) {
     const std::vector<NodeId> focus = reachable(n, options_.focus_hops);
@@ -439,10 +491,10 @@ ExplorationRequest ExplorationPlanner::drawStep() {
     std::vector<std::pair<NodeId, NodeId>> loops, non_edges;
     for (NodeId v : focus) {
       if (extendable(v)) extend.push_back(v);
-      const OpenAngle open = nodeOpenAngle(g, v);
+      const OpenAngle open = openAngle(v, false);
       if (open.gap_rad >= options_.refine_angle_rad && tried_refine_.count(v) == 0) refine.push_back(v);
       if (!g.node(v).dead_end_bearings_rad.empty() && tried_verify_.count(v) == 0) verify.push_back(v);
-      const std::vector<double> bearings = nodeBearings(g, v);
+      const std::vector<double> bearings = bearingsOf(v, false);
       for (const ViewNode& w : g.nodes()) {
         if (w.id == v) continue;
         const ViewEdge* e = g.findEdge(v, w.id);
@@ -500,6 +552,11 @@ ExplorationRequest ExplorationPlanner::drawStep() {
   return finish("explored");
 }
 
+void ExplorationPlanner::onProximity(const std::vector<std::uint16_t>& ir) {
+  proximity_ = 0.0;
+  for (std::uint16_t v : ir) proximity_ = std::max(proximity_, static_cast<double>(v));
+}
+
 bool ExplorationPlanner::onView(double /*t_s*/, const Snapshot& view) {
   if (pending_.type != ExplorationRequest::Type::kMove || !pending_.watch || leg_start_ < 0) return false;
   if (view.values.size() != leg_start_view_.values.size() || view.values.empty()) return false;
@@ -533,7 +590,8 @@ bool ExplorationPlanner::onView(double /*t_s*/, const Snapshot& view) {
   // the place is mapped already (a node closer than d_min): then the robot homes to that node instead
   // (§4: at a global scope distinctiveness comes from the pose estimates), which keeps the node density
   // bounded and closes the loop.
-  if (d >= options_.min_node_distance_m && 1.0 - start_similarity > options_.dissimilarity_threshold) {
+  if (d >= options_.min_node_distance_m && 1.0 - start_similarity > options_.dissimilarity_threshold &&
+      proximity_ <= options_.max_record_proximity) {
     const Eigen::Vector2d here = mapPose().position();
     NodeId nearest = -1;
     double best = options_.min_node_distance_m;
@@ -612,6 +670,11 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   if (pending_.step == ExplorationStep::kVerify && before != nullptr && before->kind == EdgeKind::kNonTraversable) {
     mapper_->markEdge(leg_start_, node, EdgeKind::kTraversable);  // the non-edge was wrong
   }
+  if (!new_edge && recognised_leg_ && leg_start_ >= 0 && leg_start_ != node) {
+    // A watched leg that only found a node already linked to its start: the open angle would not change
+    // through the graph, so the direction is closed for the planner (or the same leg repeats).
+    closed_directions_[leg_start_].push_back(leg_direction_map_rad_);
+  }
   linkLeg(node, heading_offset_rad, options_.heading_offset_variance_rad2);
   if (new_edge) ++status_.loop_closures;
   mapper_->recalibrate(node, last_odom_, heading_offset_rad);
@@ -619,6 +682,7 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   status_.current_node = node;
   localize_attempts_ = 0;
   failed_targets_.clear();
+  recognised_leg_ = false;
 }
 
 void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const Snapshot& view) {
@@ -627,10 +691,19 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
   const bool record = record_pending_;
   recognised_ = -1;
   record_pending_ = false;
+  const bool escape = !pending_.watch;
   pending_.type = ExplorationRequest::Type::kWait;  // consumed
+  if (escape) {
+    status_.current_node = -1;  // re-localise next
+    if (pending_.step == ExplorationStep::kReturn && leg_start_ >= 0) {
+      queued_ = homeTo(leg_start_, ExplorationStep::kReturn, "return to " + nodeName(leg_start_) + " after an obstacle");
+    }
+    return;
+  }
   try {
     if (result == MoveResult::kStopped && recognised >= 0) {
       status_.current_node = -1;
+      recognised_leg_ = true;
       queued_ = homeTo(recognised, ExplorationStep::kCloseLoop,
                        "route integration: home to " + nodeName(recognised) + " from the leg of " + nodeName(leg_start_));
       pending_.type = ExplorationRequest::Type::kWait;
@@ -656,7 +729,22 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
     }
     if (!duplicate) mapper_->addDeadEnd(start, leg_direction_map_rad_);
     status_.current_node = -1;
-    queued_ = homeTo(start, ExplorationStep::kReturn, "return to " + nodeName(start) + " after an obstacle");
+    // Back along the leg first (the way is known to be free; a homing trial that starts in front of the
+    // obstacle would begin with an avoidance episode), then home to the node.
+    const double back = relative_.pose().position().norm() - options_.min_recognition_distance_m;
+    if (back > 0.0) {
+      ExplorationRequest r;
+      r.type = ExplorationRequest::Type::kMove;
+      const Pose2 leg = relative_.pose();  // in the frame of the robot at the node
+      r.move.turn_rad = wrapAngle(std::atan2(-leg.y, -leg.x) - leg.theta);
+      r.move.distance_m = back;
+      r.watch = false;
+      r.step = ExplorationStep::kReturn;
+      r.description = "back along the leg to " + nodeName(start) + " after an obstacle";
+      queued_ = r;
+    } else {
+      queued_ = homeTo(start, ExplorationStep::kReturn, "return to " + nodeName(start) + " after an obstacle");
+    }
     pending_.type = ExplorationRequest::Type::kWait;
   } catch (const MapperUnavailable& e) {
     noteError(e);
@@ -672,17 +760,24 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   const NodeId target = pending_.node;
   pending_.type = ExplorationRequest::Type::kWait;  // consumed
   ++status_.homing_trials;
+  if (!result.success) recognised_leg_ = false;
   try {
     if (result.success && mapper_->graph().hasNode(target)) {
       ++status_.homing_successes;
+      direct_failures_.erase(target);
       arriveAt(target, result.heading_offset_rad);
       if (route_.size() > 1 && route_[1] == target) route_.erase(route_.begin());
       return;
     }
-    // §4: a failed trial marks the edge non-traversable and the robot re-localises.
+    // §4: a failed trial marks the edge non-traversable and the robot re-localises. An edge the robot
+    // has traversed before is marked only after a second failure: one trial forced off by obstacle
+    // avoidance does not cut a learned route (nor strand the robot at a node with one edge).
     failed_targets_.insert(target);
     if (leg_start_ >= 0 && leg_start_ != target && mapper_->graph().hasNode(target)) {
-      mapper_->markEdge(leg_start_, target, EdgeKind::kNonTraversable);
+      const ViewEdge* e = mapper_->graph().findEdge(leg_start_, target);
+      const std::pair<NodeId, NodeId> key{std::min(leg_start_, target), std::max(leg_start_, target)};
+      const bool learned = e != nullptr && e->kind == EdgeKind::kTraversable;
+      if (!learned || ++edge_failures_[key] >= 2) mapper_->markEdge(leg_start_, target, EdgeKind::kNonTraversable);
     }
   } catch (const MapperUnavailable& e) {
     noteError(e);
@@ -691,6 +786,18 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   }
   route_.clear();
   status_.current_node = -1;
+  if (result.reason == "repeated_avoidance") {
+    // Forced off repeatedly by obstacles: first turn round and back off a little (unwatched, it stops
+    // at an obstacle ahead), then re-localise from there.
+    ExplorationRequest r;
+    r.type = ExplorationRequest::Type::kMove;
+    r.move.turn_rad = kPi;
+    r.move.distance_m = options_.escape_distance_m;
+    r.watch = false;
+    r.step = ExplorationStep::kRelocalize;
+    r.description = "escape: turn round and back off " + formatNumber(100 * options_.escape_distance_m) + " cm";
+    queued_ = r;
+  }
 }
 
 }  // namespace vgn

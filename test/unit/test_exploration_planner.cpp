@@ -144,10 +144,21 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
   double t = 0.0;
   p.start(t, {}, Eigen::Matrix3d::Zero());
   p.next(t, view(0));
-  driveStraight(&p, &t, {}, 0.05);
+  const Pose2 hit = driveStraight(&p, &t, {}, 0.10);
   p.onMoveFinished(t, MoveResult::kBlocked, view(3));
   ASSERT_EQ(graph_mapper.graph().node(0).dead_end_bearings_rad.size(), 1u);
   EXPECT_NEAR(graph_mapper.graph().node(0).dead_end_bearings_rad[0], 0.0, 1e-12);
+  // Back along the leg first (unwatched: turn round, drive what is left of it beyond the recognition
+  // distance), then home to the node.
+  const ExplorationRequest back = p.next(t, view(3));
+  ASSERT_EQ(back.type, ExplorationRequest::Type::kMove);
+  EXPECT_FALSE(back.watch);
+  EXPECT_EQ(back.step, ExplorationStep::kReturn);
+  EXPECT_NEAR(std::abs(back.move.turn_rad), kPi, 1e-9);
+  EXPECT_NEAR(back.move.distance_m, 0.10 - testOptions().min_recognition_distance_m, 1e-9);
+  const Pose2 turned = turnInPlace(&p, &t, hit, back.move.turn_rad);
+  driveStraight(&p, &t, turned, back.move.distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(0));
   const ExplorationRequest r = p.next(t, view(3));
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   EXPECT_EQ(r.node, 0);
@@ -225,7 +236,7 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
     if (r.type != ExplorationRequest::Type::kHome) break;
     EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
     ++trials;
-    p.onHomeFinished(t, {false, 0.0, "repeated_avoidance"}, view(5));
+    p.onHomeFinished(t, {false, 0.0, "too_many_iterations"}, view(5));
     ASSERT_LE(trials, o.max_localize_attempts);
   }
   EXPECT_EQ(trials, o.max_localize_attempts);
@@ -233,6 +244,33 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
   EXPECT_EQ(r.end_reason, "lost");
   EXPECT_EQ(p.status().relocalizations, o.max_localize_attempts);
   EXPECT_TRUE(p.status().finished);
+}
+
+TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
+  ExplorationOptions o = testOptions();
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));  // node 1
+  p.next(t, view(1));
+  driveStraight(&p, &t, {o.max_node_distance_m, 0.0, o.turn_after_node_rad}, 0.1);
+  p.onMoveFinished(t, MoveResult::kStopped, view(1));  // paused mid-leg: off the map
+  ExplorationRequest r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.description, "relocalize: back to node 1");
+  p.onHomeFinished(t, {false, 0.0, "repeated_avoidance"}, view(1));
+  r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  EXPECT_FALSE(r.watch);
+  EXPECT_NEAR(r.move.turn_rad, kPi, 1e-12);
+  EXPECT_DOUBLE_EQ(r.move.distance_m, o.escape_distance_m);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(1));
+  r = p.next(t, view(1));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+  EXPECT_NE(r.node, 1) << "the node just failed is not the next target";
 }
 
 TEST_F(Planner, RelocalisationHomesToTheBestMatchingNode) {

@@ -52,6 +52,7 @@
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/exploration/mapper_client.h"
+#include "view_graph_nav/exploration/open_angle.h"
 #include "view_graph_nav/graph/view_graph.h"
 #include "view_graph_nav/motion/path_integrator.h"
 #include "view_graph_nav/vision/snapshot.h"
@@ -77,6 +78,8 @@ struct ExplorationOptions {
   // doubles with every attempt (or, when none is similar enough, to the nearest node by the estimate).
   double localize_similarity = 0.85;
   int max_localize_attempts = 6;
+  double escape_distance_m = 0.08;
+  double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)  // after a trial ended by repeated avoidance: turn round, drive this far
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
   std::string optimize_method = "se2";
@@ -168,6 +171,11 @@ class ExplorationPlanner {
   // The next request, given the current view (taken after the robot stopped). Call when nothing runs.
   ExplorationRequest next(double t_s, const Snapshot& view);
 
+  // The latest IR proximity readings (optional): no node is recorded on a watched leg while any reads
+  // more than max_record_proximity, so that nodes keep clear of obstacles (homing to a node whose
+  // place is within the avoidance's trigger distance fails by repeated avoidance).
+  void onProximity(const std::vector<std::uint16_t>& ir);
+
   // During a watched move: a new view. true = stop the move (then report kStopped).
   bool onView(double t_s, const Snapshot& view);
 
@@ -223,6 +231,10 @@ class ExplorationPlanner {
   std::vector<NodeId> planRoute(NodeId from, NodeId to);
   bool extendable(NodeId node);
   int extensionsOf(NodeId node) const;
+  // The node's bearings (nodeBearings) plus the directions closed by the planner, and with_nearby the
+  // bearings of unlinked nodes within d_max (extension only); and their open angle.
+  std::vector<double> bearingsOf(NodeId node, bool with_nearby);
+  OpenAngle openAngle(NodeId node, bool with_nearby);
   Eigen::Vector2d odomGoalOf(NodeId node);
   Eigen::Matrix3d legCovarianceInMap();
   void refreshStatus();
@@ -239,6 +251,7 @@ class ExplorationPlanner {
   Eigen::Matrix3d odom_covariance_ = Eigen::Matrix3d::Zero();
   double start_s_ = 0.0;
   int mapper_waits_ = 0;
+  double proximity_ = 0.0;
 
   // Where the leg started: the node and the robot's heading offset υ there (with its variance).
   NodeId leg_start_ = -1;
@@ -250,6 +263,7 @@ class ExplorationPlanner {
   ExplorationRequest pending_;                 // the request in flight
   std::optional<ExplorationRequest> queued_;   // decided by an outcome, returned by the next next()
   NodeId recognised_ = -1;       // the node a watched move stopped for
+  bool recognised_leg_ = false;  // the running trial follows a watched leg that recognised its target
   bool record_pending_ = false;  // a watched move stopped to record a node
   bool chain_ = false;           // route learning: the next leg turns by β from the node just recorded
   double chain_heading_map_rad_ = 0.0;
@@ -258,9 +272,12 @@ class ExplorationPlanner {
   ExplorationStep route_step_ = ExplorationStep::kNone;
   NodeId route_other_ = -1;      // close-loop / verify steps: the node to try from the route's end
   std::map<NodeId, int> extensions_;
+  std::map<NodeId, std::vector<double>> closed_directions_;  // map-frame directions of legs that found a neighbour
   std::set<std::pair<NodeId, NodeId>> tried_pairs_;
   std::set<NodeId> tried_verify_;
   std::set<NodeId> tried_refine_;
+  std::map<std::pair<NodeId, NodeId>, int> edge_failures_;
+  std::map<NodeId, int> direct_failures_;  // straight trials (no route) to a node, until it is reached  // failed trials along learned edges
   std::set<NodeId> failed_targets_;  // homing targets that failed since the robot last stood at a node
 };
 
