@@ -45,10 +45,10 @@ add_library(view_graph_nav_core
   src/sim/arena.cpp
   src/sim/ray_caster.cpp
   src/sim/robot.cpp
-  src/sim/robot_description.cpp
+  src/robot/robot_description.cpp
   src/sim/simulation.cpp
   src/sim/world.cpp
-  src/vision/panorama_renderer.cpp
+  src/sim/panorama_renderer.cpp
   src/vision/snapshot_ops.cpp
   src/vision/warping.cpp
   src/motion/combined_homing.cpp

@@ -9,7 +9,7 @@
 
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 #ifndef VGN_SOURCE_DIR
 #error "VGN_SOURCE_DIR must name the repository root"

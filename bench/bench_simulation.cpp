@@ -10,7 +10,7 @@
 
 #include "view_graph_nav/motion/wheel_odometry.h"
 #include "view_graph_nav/sim/simulation.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace {
 

@@ -14,10 +14,10 @@
 
 #include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/experiments/homing_trial.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 #include "view_graph_nav/vision/warping.h"
 
 #ifndef VGN_SOURCE_DIR

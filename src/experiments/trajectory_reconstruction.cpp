@@ -17,7 +17,7 @@
 #include "view_graph_nav/experiments/spiral.h"
 #include "view_graph_nav/experiments/trajectory_io.h"
 #include "view_graph_nav/motion/diff_drive.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace vgn {
 namespace {

@@ -23,16 +23,6 @@ double sinc(double x) {
 
 }  // namespace
 
-void DiffDriveGeometry::validate() const {
-  const char* where = "DiffDriveGeometry";
-  mustBePositive(where, "body_radius_m", body_radius_m);
-  mustBePositive(where, "wheel_base_m", wheel_base_m);
-  mustBePositive(where, "wheel_radius_m", wheel_radius_m);
-  mustBePositive(where, "ticks_per_m", ticks_per_m);
-  mustBePositive(where, "max_wheel_speed_m_per_s", max_wheel_speed_m_per_s);
-  mustBePositive(where, "max_wheel_accel_m_per_s2", max_wheel_accel_m_per_s2);
-}
-
 WheelSpeeds wheelSpeedsFromTwist(double v_m_per_s, double omega_rad_per_s,
                                  const DiffDriveGeometry& geometry) {
   geometry.validate();

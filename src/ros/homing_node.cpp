@@ -7,7 +7,7 @@
 #include "view_graph_nav/GetGraph.h"
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/ros/conversions.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
 namespace vgn {

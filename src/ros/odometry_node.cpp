@@ -4,7 +4,7 @@
 #include <nav_msgs/Odometry.h>
 
 #include "view_graph_nav/ros/conversions.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 
 namespace vgn {
 

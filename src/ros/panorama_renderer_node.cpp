@@ -7,7 +7,7 @@
 
 #include "view_graph_nav/Snapshot.h"
 #include "view_graph_nav/ros/conversions.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 
 namespace vgn {
 

@@ -18,12 +18,6 @@ std::string num(double x) {
   return s.str();
 }
 
-void requirePositiveFinite(double x, const char* where) {
-  if (!(x > 0.0) || !std::isfinite(x)) {
-    throw InvalidArgument(std::string(where) + ": expected a positive finite number, got " + num(x));
-  }
-}
-
 // Reports the whole ticks of `travel_m` plus the carried fraction; the rest stays in *carry.
 std::int32_t quantise(double travel_m, double ticks_per_m, double* carry, const char* wheel) {
   const double exact = travel_m * ticks_per_m + *carry;
@@ -37,22 +31,6 @@ std::int32_t quantise(double travel_m, double ticks_per_m, double* carry, const 
 }
 
 }  // namespace
-
-void EncoderOptions::validate() const {
-  requirePositiveFinite(ticks_per_m, "EncoderOptions.ticks_per_m");
-  if (!std::isfinite(left_scale_error) || !(std::abs(left_scale_error) < 1.0)) {
-    throw InvalidArgument("EncoderOptions.left_scale_error: expected a finite number in (-1, 1), got " +
-                          num(left_scale_error));
-  }
-  if (!std::isfinite(right_scale_error) || !(std::abs(right_scale_error) < 1.0)) {
-    throw InvalidArgument("EncoderOptions.right_scale_error: expected a finite number in (-1, 1), got " +
-                          num(right_scale_error));
-  }
-  if (!std::isfinite(random_variance_per_m) || !(random_variance_per_m >= 0.0)) {
-    throw InvalidArgument("EncoderOptions.random_variance_per_m: expected a finite number >= 0, got " +
-                          num(random_variance_per_m));
-  }
-}
 
 WheelEncoders::WheelEncoders(const EncoderOptions& options, std::uint64_t seed)
     : options_(options), rng_(seed) {
@@ -74,44 +52,6 @@ EncoderTicks WheelEncoders::measure(double true_left_m, double true_right_m) {
   ticks.left = quantise(left, options_.ticks_per_m, &carry_left_, "left");
   ticks.right = quantise(right, options_.ticks_per_m, &carry_right_, "right");
   return ticks;
-}
-
-std::vector<IrSensorPlacement> IrOptions::defaultKheperaLayout() {
-  // Notes §7: (x mm, y mm, bearing deg), counter-clockwise from the left side to the rear.
-  const double table[8][3] = {{10, 24, 90},   {19, 17, 45},   {25, 6, 0},      {25, -6, 0},
-                              {19, -17, -45}, {10, -24, -90}, {-24, -10, 180}, {-24, 10, 180}};
-  std::vector<IrSensorPlacement> layout;
-  for (const auto& row : table) {
-    layout.push_back(IrSensorPlacement{row[0] * 1e-3, row[1] * 1e-3, degToRad(row[2])});
-  }
-  return layout;
-}
-
-void IrOptions::validate() const {
-  if (sensors.empty()) throw InvalidArgument("IrOptions.sensors: expected at least one sensor");
-  for (std::size_t i = 0; i < sensors.size(); ++i) {
-    const IrSensorPlacement& s = sensors[i];
-    if (!std::isfinite(s.x_m) || !std::isfinite(s.y_m) || !std::isfinite(s.bearing_rad)) {
-      throw InvalidArgument("IrOptions.sensors[" + std::to_string(i) + "]: expected a finite placement");
-    }
-  }
-  requirePositiveFinite(max_range_m, "IrOptions.max_range_m");
-  if (!std::isfinite(aperture_rad) || !(aperture_rad >= 0.0) || !(aperture_rad < kPi)) {
-    throw InvalidArgument("IrOptions.aperture_rad: expected a number in [0, pi), got " + num(aperture_rad));
-  }
-  if (rays < 1) throw InvalidArgument("IrOptions.rays: expected at least 1, got " + std::to_string(rays));
-  requirePositiveFinite(exponent, "IrOptions.exponent");
-  if (!(min_gain >= 0.0) || !(min_gain <= 1.0)) {
-    throw InvalidArgument("IrOptions.min_gain: expected a number in [0, 1], got " + num(min_gain));
-  }
-  if (!std::isfinite(noise_fraction) || !(noise_fraction >= 0.0)) {
-    throw InvalidArgument("IrOptions.noise_fraction: expected a finite number >= 0, got " +
-                          num(noise_fraction));
-  }
-  if (max_value < 1 || max_value > std::numeric_limits<std::uint16_t>::max()) {
-    throw InvalidArgument("IrOptions.max_value: expected an integer in [1, 65535], got " +
-                          std::to_string(max_value));
-  }
 }
 
 IrSensors::IrSensors(const RayCaster& caster, const IrOptions& options) : caster_(caster), options_(options) {

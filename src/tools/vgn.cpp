@@ -24,8 +24,8 @@
 #include "view_graph_nav/graph/view_graph_io.h"
 #include "view_graph_nav/ros/node_options.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/sim/robot_description.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/robot/robot_description.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace {
 

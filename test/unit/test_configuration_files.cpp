@@ -12,7 +12,7 @@
 #include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/ros/node_options.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 
 namespace vgn {
 namespace {

@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "view_graph_nav/core/errors.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/simulation.h"
 
 namespace vgn {

@@ -11,7 +11,7 @@
 #include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace vgn {
 namespace {

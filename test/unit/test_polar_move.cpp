@@ -8,7 +8,7 @@
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/motion/diff_drive.h"
 #include "view_graph_nav/motion/wheel_odometry.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/simulation.h"
 
 namespace vgn {

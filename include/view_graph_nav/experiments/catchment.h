@@ -25,7 +25,7 @@
 #include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/experiments/homing_trial.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/vision/snapshot.h"
 
 namespace vgn {

@@ -23,9 +23,9 @@
 #include "view_graph_nav/motion/combined_homing.h"
 #include "view_graph_nav/motion/path_integrator.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/simulation.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 #include "view_graph_nav/vision/warping.h"
 
 namespace vgn {

@@ -27,7 +27,7 @@
 #include "view_graph_nav/graph/view_graph.h"
 #include "view_graph_nav/motion/path_integrator.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/simulation.h"
 #include "view_graph_nav/vision/snapshot.h"
 #include "view_graph_nav/vision/warping.h"

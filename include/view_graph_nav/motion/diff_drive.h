@@ -2,20 +2,9 @@
 #pragma once
 
 #include "view_graph_nav/core/geometry.h"
+#include "view_graph_nav/robot/robot_description.h"
 
 namespace vgn {
-
-struct DiffDriveGeometry {
-  double body_radius_m = 0.0275;           // Ø 55 mm
-  double wheel_base_m = 0.053;             // distance between the wheel contact points
-  double wheel_radius_m = 0.008;
-  double ticks_per_m = 12000.0;            // ≈ 12 encoder pulses per mm of wheel travel
-  double max_wheel_speed_m_per_s = 0.15;   // cruising speed is ≈ 0.04 m/s
-  double max_wheel_accel_m_per_s2 = 1.0;
-
-  // Throws InvalidArgument naming the first field that is not a positive finite number.
-  void validate() const;
-};
 
 struct WheelSpeeds {
   double left_m_per_s = 0.0;

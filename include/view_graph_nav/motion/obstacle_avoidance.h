@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "view_graph_nav/core/random.h"
-#include "view_graph_nav/sim/robot.h"
+#include "view_graph_nav/robot/robot_description.h"
 
 namespace vgn {
 

@@ -9,7 +9,7 @@
 
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/ros/node_options.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace vgn {
 

@@ -12,7 +12,7 @@
 #include "view_graph_nav/sim/arena.h"
 #include "view_graph_nav/sim/ray_caster.h"
 #include "view_graph_nav/sim/robot.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/world.h"
 
 namespace vgn {

@@ -7,7 +7,7 @@
 // (entry points only, grazing counts, origin on an outline at distance 0) with the same sub-ray angles,
 // so render() and the straightforward renderReference() agree (bit for bit in practice, since both do
 // the same floating-point operations on the rays they share; the tests allow 1e-9).
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 #include "view_graph_nav/sim/ray_clip.h"
 
@@ -28,17 +28,11 @@ constexpr double kBehindTolerance_m = 1e-12;
 // Widening of each obstacle's angular interval against rounding (the floor/ceil to whole sub-rays
 // adds up to one more sub-ray on each side).
 constexpr double kCullMargin_rad = 1e-9;
-// Guard against int overflow of pixels × azimuth_subrays and absurd allocations.
-constexpr long long kMaxSubrays = 10'000'000;
 
 std::string num(double v) {
   std::ostringstream s;
   s << v;
   return s.str();
-}
-
-[[noreturn]] void refuse(const std::string& field, const std::string& expected, const std::string& got) {
-  throw InvalidArgument("CameraOptions: " + field + ": expected " + expected + ", got " + got);
 }
 
 // Floor modulo for a possibly negative index.
@@ -64,49 +58,6 @@ Scratch& scratch() {
 }
 
 }  // namespace
-
-void CameraOptions::validate() const {
-  if (pixels <= 0) refuse("pixels", "a positive integer", std::to_string(pixels));
-  if (azimuth_subrays <= 0) refuse("azimuth_subrays", "a positive integer", std::to_string(azimuth_subrays));
-  if (elevation_samples <= 0) {
-    refuse("elevation_samples", "a positive integer", std::to_string(elevation_samples));
-  }
-  if (static_cast<long long>(pixels) * azimuth_subrays > kMaxSubrays) {
-    refuse("pixels", "pixels × azimuth_subrays <= " + std::to_string(kMaxSubrays),
-           std::to_string(pixels) + " × " + std::to_string(azimuth_subrays));
-  }
-  if (!std::isfinite(height_m) || height_m <= 0.0) refuse("height_m", "a positive number", num(height_m));
-  const double half_pi = 0.5 * kPi;
-  if (!std::isfinite(elevation_min_rad) || elevation_min_rad <= -half_pi || elevation_min_rad >= half_pi) {
-    refuse("elevation_min_rad", "a number in (-pi/2, pi/2)", num(elevation_min_rad));
-  }
-  if (!std::isfinite(elevation_max_rad) || elevation_max_rad <= -half_pi || elevation_max_rad >= half_pi) {
-    refuse("elevation_max_rad", "a number in (-pi/2, pi/2)", num(elevation_max_rad));
-  }
-  if (!(elevation_min_rad < elevation_max_rad)) {
-    refuse("elevation_min_rad", "less than elevation_max_rad (" + num(elevation_max_rad) + ")",
-           num(elevation_min_rad));
-  }
-  if (!std::isfinite(blind_spot_width_rad) || blind_spot_width_rad < 0.0 || blind_spot_width_rad >= kTwoPi) {
-    refuse("blind_spot_width_rad", "a number in [0, 2pi)", num(blind_spot_width_rad));
-  }
-  if (!std::isfinite(blind_spot_center_rad)) {
-    refuse("blind_spot_center_rad", "a finite number", num(blind_spot_center_rad));
-  }
-  if (!std::isfinite(noise_stddev) || noise_stddev < 0.0) {
-    refuse("noise_stddev", "a non-negative number", num(noise_stddev));
-  }
-  // The spot must leave at least one pixel to interpolate from.
-  int blind = 0;
-  for (int n = 0; n < pixels; ++n) {
-    const double d = wrapAngle(n * (kTwoPi / pixels) - blind_spot_center_rad);
-    if (std::abs(d) < 0.5 * blind_spot_width_rad - 1e-9) ++blind;
-  }
-  if (blind == pixels) {
-    refuse("blind_spot_width_rad", "a spot leaving at least one of the " + std::to_string(pixels) +
-           " pixels outside it", num(blind_spot_width_rad));
-  }
-}
 
 PanoramaRenderer::PanoramaRenderer(const Arena& arena, const CameraOptions& options)
     : caster_(arena), options_(options) {

@@ -15,30 +15,12 @@
 
 #include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/core/random.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/arena.h"
 #include "view_graph_nav/sim/ray_caster.h"
 #include "view_graph_nav/vision/snapshot.h"
 
 namespace vgn {
-
-struct CameraOptions {
-  int pixels = 72;
-  int azimuth_subrays = 4;
-  int elevation_samples = 3;
-  double height_m = 0.09;
-  double elevation_min_rad = degToRad(-10.0);
-  double elevation_max_rad = degToRad(20.0);
-  // Optional blind spot (the Khepera's cable, 15°), centred on blind_spot_center_rad in the robot
-  // frame; its pixels are filled by linear interpolation between the nearest pixels outside it.
-  // A pixel is blind when its centre lies strictly inside the spot (a centre on the border, to
-  // 1e-9 rad, is not).
-  double blind_spot_width_rad = 0.0;
-  double blind_spot_center_rad = kPi;
-  double noise_stddev = 2.0;  // grey levels, applied when render() is given a Random
-
-  // Throws InvalidArgument naming the offending field.
-  void validate() const;
-};
 
 class PanoramaRenderer {
  public:
