@@ -74,8 +74,14 @@ add_library(view_graph_nav_core
   src/experiments/spiral_run.cpp
   src/experiments/trajectory_io.cpp
   src/experiments/trajectory_reconstruction.cpp
-  # The nodes' option parsers read YAML only (no ROS include), so vgn and the unit tests share them.
-  src/ros/node_options.cpp)
+  # The nodes' option parsers read YAML only (no ROS include), so the unit tests run them without ROS.
+  src/ros/arena_sim_options.cpp
+  src/ros/graph_mapper_options.cpp
+  src/ros/homing_options.cpp
+  src/ros/odometry_options.cpp
+  src/ros/panorama_renderer_options.cpp
+  src/ros/reconstruction_driver_options.cpp
+  src/ros/spiral_demo_options.cpp)
 target_include_directories(view_graph_nav_core PUBLIC include)
 target_include_directories(view_graph_nav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(view_graph_nav_core PUBLIC box2d::box2d yaml-cpp ${OpenCV_LIBS} Ceres::ceres)
@@ -107,9 +113,12 @@ endforeach()
 
 add_executable(vgn src/tools/vgn.cpp)
 target_link_libraries(vgn view_graph_nav_core CLI11::CLI11)
-# Default config folder for subcommands that read the shipped node configs (overridable with --config).
-target_compile_definitions(vgn PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(vgn PRIVATE ${VGN_WARNINGS})
+# vgn's default --config is the share folder beside it (<prefix>/share/view_graph_nav/config); in the
+# devel space that folder is a link to the source's config/.
+file(MAKE_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION})
+file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_SHARE_DESTINATION}/config
+  SYMBOLIC)
 
 catkin_install_python(PROGRAMS scripts/static_frame.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS view_graph_nav_core view_graph_nav_ros ${VGN_NODES} vgn

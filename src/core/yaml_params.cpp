@@ -73,6 +73,12 @@ double YamlReader::unitDouble(const std::string& key, double fallback) const {
   return v;
 }
 
+std::uint64_t YamlReader::seed(const std::string& key, std::uint64_t fallback) const {
+  const int value = optionalInt(key, static_cast<int>(fallback));
+  if (value < 0) fail(key, "an integer >= 0", std::to_string(value));
+  return static_cast<std::uint64_t>(value);
+}
+
 int YamlReader::optionalInt(const std::string& key, int fallback) const {
   if (!has(key)) return fallback;
   const YAML::Node n = get(key);

@@ -13,6 +13,7 @@
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/random.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/experiments/spiral.h"
 #include "view_graph_nav/experiments/trajectory_io.h"
@@ -739,6 +740,23 @@ void writeReconstructionResults(const ReconstructionRecord& record, const std::v
       panels[p].copyTo(figure(cv::Rect(c * w, r * h, panels[p].cols, panels[p].rows)));
     }
     writePng(folder + "/fig7.png", figure);
+  }
+}
+
+void parseReconstructionOptions(const YamlReader& r, ReconstructionOptions* options) {
+  ReconstructionOptions& e = *options;
+  e.start_radius_m = r.positiveDouble("start_radius_m", e.start_radius_m);
+  e.turn_spacing_m = r.positiveDouble("turn_spacing_m", e.turn_spacing_m);
+  e.max_radius_m = r.positiveDouble("max_radius_m", e.max_radius_m);
+  e.node_spacing_m = r.positiveDouble("node_spacing_m", e.node_spacing_m);
+  e.odometry_noise_fraction = r.nonNegativeDouble("odometry_noise_fraction", e.odometry_noise_fraction);
+  e.landmark_radius_m = r.positiveDouble("landmark_radius_m", e.landmark_radius_m);
+  e.max_link_distance_m = r.positiveDouble("max_link_distance_m", e.max_link_distance_m);
+  if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &e.integrator);
+  try {
+    e.validate();
+  } catch (const InvalidArgument& ex) {
+    throw ConfigError(r.source() + ": " + ex.what());
   }
 }
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
@@ -337,6 +338,44 @@ VelocityCommand CombinedHoming::processSnapshot(double t_s, const Pose2& odom_po
     command = avoidance_.update(t_s, ir);
   }
   return command;
+}
+
+void parseCombinedHomingOptions(const YamlReader& c, CombinedHomingOptions* options) {
+  c.rejectUnknownKeys({"landmark_distance_m", "step_gain", "max_step_m", "success_distance_ratio",
+                       "success_iterations", "max_iterations", "max_avoidance_episodes", "settle_s",
+                       "snapshot_timeout_s"});
+  CombinedHomingOptions& h = *options;
+  h.landmark_distance_m = c.positiveDouble("landmark_distance_m", h.landmark_distance_m);
+  h.step_gain = c.positiveDouble("step_gain", h.step_gain);
+  h.max_step_m = c.positiveDouble("max_step_m", h.max_step_m);
+  h.success_distance_ratio = c.unitDouble("success_distance_ratio", h.success_distance_ratio);
+  h.success_iterations = c.positiveInt("success_iterations", h.success_iterations);
+  h.max_iterations = c.positiveInt("max_iterations", h.max_iterations);
+  h.max_avoidance_episodes = c.positiveInt("max_avoidance_episodes", h.max_avoidance_episodes);
+  h.settle_s = c.nonNegativeDouble("settle_s", h.settle_s);
+  h.snapshot_timeout_s = c.positiveDouble("snapshot_timeout_s", h.snapshot_timeout_s);
+}
+
+HomingControllerOptions parseHomingControllerOptions(const YamlReader& r) {
+  HomingControllerOptions o;
+  o.method = r.optionalString("method", o.method);
+  if (o.method != "warping" && o.method != "min-warping") {
+    r.fail("method", "warping or min-warping", "'" + o.method + "'");
+  }
+  o.control_rate_hz = r.positiveDouble("control_rate_hz", o.control_rate_hz);
+  if (r.has("warping")) parseWarpingOptions(r.child("warping"), &o.warping);
+  CombinedHomingOptions& h = o.homing;
+  if (r.has("homing")) parseCombinedHomingOptions(r.child("homing"), &h);
+  if (r.has("move")) parsePolarMoveOptions(r.child("move"), &h.move);
+  if (r.has("avoidance")) parseObstacleAvoidanceOptions(r.child("avoidance"), &h.avoidance);
+  if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &h.relative_integrator);
+  try {
+    o.warping.validate();
+    h.validate();
+  } catch (const InvalidArgument& e) {
+    throw ConfigError(r.source() + ": " + e.what());
+  }
+  return o;
 }
 
 }  // namespace vgn

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/core/validation.h"
 
 namespace vgn {
@@ -241,5 +242,11 @@ VelocityCommand ObstacleAvoidance::subsume(double t_s, const IrReadings& ir,
 }
 
 void ObstacleAvoidance::abort() { phase_ = Phase::kIdle; }
+
+void parseObstacleAvoidanceOptions(const YamlReader& a, ObstacleAvoidanceOptions* options) {
+  a.rejectUnknownKeys({"trigger_threshold", "clear_threshold"});
+  options->trigger_threshold = a.positiveDouble("trigger_threshold", options->trigger_threshold);
+  options->clear_threshold = a.positiveDouble("clear_threshold", options->clear_threshold);
+}
 
 }  // namespace vgn

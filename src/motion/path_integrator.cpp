@@ -4,6 +4,7 @@
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/core/validation.h"
 
 namespace vgn {
@@ -116,6 +117,17 @@ void PathIntegrator::closeSegment() {
   segment_start_ = pose_;  // the exactly integrated pose, not the decomposition's `mean`
   segment_length_m_ = 0.0;
   segment_turn_rad_ = 0.0;
+}
+
+void parseMotionModelKeys(const YamlReader& r, PathIntegratorOptions* integrator) {
+  OdometryMotionModel& m = integrator->model;
+  m.alpha1 = r.nonNegativeDouble("alpha1", m.alpha1);
+  m.alpha2 = r.nonNegativeDouble("alpha2", m.alpha2);
+  m.alpha3 = r.nonNegativeDouble("alpha3", m.alpha3);
+  m.alpha4 = r.nonNegativeDouble("alpha4", m.alpha4);
+  integrator->segment_length_m = r.positiveDouble("segment_length_m", integrator->segment_length_m);
+  integrator->segment_angle_rad =
+      degToRad(r.positiveDouble("segment_angle_deg", radToDeg(integrator->segment_angle_rad)));
 }
 
 }  // namespace vgn

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/core/validation.h"
 
 namespace vgn {
@@ -124,6 +125,13 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
   const double omega = std::clamp(options_.steer_gain_per_s * steer_error, -options_.max_turn_speed_rad_per_s,
                                   options_.max_turn_speed_rad_per_s);
   return {v, omega};
+}
+
+void parsePolarMoveOptions(const YamlReader& m, PolarMoveOptions* options) {
+  m.rejectUnknownKeys({"drive_speed_m_per_s", "max_turn_speed_rad_per_s", "obstacle_threshold"});
+  options->drive_speed_m_per_s = m.positiveDouble("drive_speed_m_per_s", options->drive_speed_m_per_s);
+  options->max_turn_speed_rad_per_s = m.positiveDouble("max_turn_speed_rad_per_s", options->max_turn_speed_rad_per_s);
+  options->obstacle_threshold = m.positiveDouble("obstacle_threshold", options->obstacle_threshold);
 }
 
 }  // namespace vgn

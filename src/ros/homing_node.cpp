@@ -34,18 +34,19 @@ boost::array<double, 9> toArray9(const Eigen::Matrix3d& c) {
 
 HomingNode::HomingNode(const HomingNodeOptions& options, ros::NodeHandle nh)
     : options_(options),
-      move_relative_(options.homing.relative_integrator),
+      move_relative_(options.controller.homing.relative_integrator),
       nh_(nh),
       home_server_(nh, "home", false),
       move_server_(nh, "move", false) {
   const RobotDescription robot = loadRobotDescription(options_.robot_file);
   pixels_ = robot.camera.pixels;
   sensors_ = robot.ir.sensors;
-  method_ = std::shared_ptr<const SnapshotHoming>(makeSnapshotHoming(options_.method, pixels_, options_.warping));
-  homing_ = std::make_unique<CombinedHoming>(sensors_, method_, options_.homing, options_.seed);
-  move_ = std::make_unique<PolarMove>(IrSectors(sensors_, options_.homing.avoidance.front_half_width_rad,
-                                                options_.homing.avoidance.rear_half_width_rad),
-                                      options_.homing.move);
+  const HomingControllerOptions& controller = options_.controller;
+  method_ = std::shared_ptr<const SnapshotHoming>(makeSnapshotHoming(controller.method, pixels_, controller.warping));
+  homing_ = std::make_unique<CombinedHoming>(sensors_, method_, controller.homing, options_.seed);
+  move_ = std::make_unique<PolarMove>(IrSectors(sensors_, controller.homing.avoidance.front_half_width_rad,
+                                                controller.homing.avoidance.rear_half_width_rad),
+                                      controller.homing.move);
 
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   odom_sub_ = nh_.subscribe("odom", 50, &HomingNode::onOdometry, this);
@@ -57,8 +58,10 @@ HomingNode::HomingNode(const HomingNodeOptions& options, ros::NodeHandle nh)
   move_server_.registerPreemptCallback([this] { onMovePreempt(); });
   home_server_.start();
   move_server_.start();
-  control_timer_ = nh_.createTimer(ros::Duration(1.0 / options_.control_rate_hz), &HomingNode::onControl, this);
-  ROS_INFO("homing: %s on %d pixels, control at %.0f Hz", method_->name().c_str(), pixels_, options_.control_rate_hz);
+  control_timer_ =
+      nh_.createTimer(ros::Duration(1.0 / options_.controller.control_rate_hz), &HomingNode::onControl, this);
+  ROS_INFO("homing: %s on %d pixels, control at %.0f Hz", method_->name().c_str(), pixels_,
+           options_.controller.control_rate_hz);
 }
 
 void HomingNode::onOdometry(const nav_msgs::Odometry& msg) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <string>
@@ -22,12 +23,23 @@
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
-#include "view_graph_nav/ros/node_options.h"
-#include "view_graph_nav/sim/arena.h"
+#include "view_graph_nav/motion/combined_homing.h"
+#include "view_graph_nav/motion/path_integrator.h"
 #include "view_graph_nav/robot/robot_description.h"
+#include "view_graph_nav/sim/arena.h"
 #include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace {
+
+// The package's config folder beside this executable: <prefix>/lib/view_graph_nav/vgn →
+// <prefix>/share/view_graph_nav/config (the install space; the devel space links it to the source's
+// config/). Overridden by --config.
+std::string defaultConfigDir() {
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) return "config";
+  return (exe.parent_path().parent_path().parent_path() / "share" / "view_graph_nav" / "config").string();
+}
 
 int checkArena(const std::string& path, double robot_radius) {
   const vgn::Arena arena = vgn::loadArena(path, robot_radius);
@@ -163,21 +175,26 @@ int optimize(const std::string& in, const std::string& method, const std::string
   return 0;
 }
 
+// The motion model of the odometry node's config (alpha1..alpha4, segment length and angle).
+vgn::PathIntegratorOptions integratorFromConfig(const std::string& config_dir) {
+  const std::string file = config_dir + "/odometry.yaml";
+  vgn::PathIntegratorOptions integrator;
+  vgn::parseMotionModelKeys(vgn::YamlReader(vgn::loadYamlFile(file), file), &integrator);
+  return integrator;
+}
+
 // Homing trial options from the shipped node configs, so that in-process trials behave like the nodes.
-vgn::HomingTrialOptions trialOptionsFromConfig(const std::string& config_dir, const std::string& robot_file) {
-  YAML::Node homing = vgn::loadYamlFile(config_dir + "/homing.yaml");
-  homing["robot_file"] = robot_file;
+vgn::HomingTrialOptions trialOptionsFromConfig(const std::string& config_dir) {
+  const std::string file = config_dir + "/homing.yaml";
+  YAML::Node homing = vgn::loadYamlFile(file);
   homing["motion_model"] = vgn::loadYamlFile(config_dir + "/odometry.yaml");
-  const vgn::HomingNodeOptions h = vgn::parseHomingNodeOptions(homing, config_dir + "/homing.yaml");
-  YAML::Node odometry = vgn::loadYamlFile(config_dir + "/odometry.yaml");
-  odometry["robot_file"] = robot_file;
-  const vgn::OdometryOptions o = vgn::parseOdometryOptions(odometry, config_dir + "/odometry.yaml");
+  const vgn::HomingControllerOptions h = vgn::parseHomingControllerOptions(vgn::YamlReader(homing, file));
   vgn::HomingTrialOptions trial;
   trial.homing = h.homing;
   trial.method = h.method;
   trial.warping = h.warping;
   trial.control_rate_hz = h.control_rate_hz;
-  trial.odometry = o.integrator;
+  trial.odometry = integratorFromConfig(config_dir);
   return trial;
 }
 
@@ -187,7 +204,7 @@ int catchment(const std::string& arena_file, const std::string& robot_file, cons
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
   vgn::CatchmentOptions options;
-  options.trial = trialOptionsFromConfig(config_dir, robot_file);
+  options.trial = trialOptionsFromConfig(config_dir);
   options.grid_spacing_m = spacing;
   options.grid_radius_m = radius;
   std::vector<vgn::Pose2> targets;
@@ -223,10 +240,8 @@ int reconstruct(const std::string& arena_file, const std::string& robot_file, co
                 std::uint64_t first_seed, int seeds, bool per_relation_sigma, const std::string& out_folder) {
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
-  YAML::Node odometry = vgn::loadYamlFile(config_dir + "/odometry.yaml");
-  odometry["robot_file"] = robot_file;
   vgn::ReconstructionOptions options;
-  options.integrator = vgn::parseOdometryOptions(odometry, config_dir + "/odometry.yaml").integrator;
+  options.integrator = integratorFromConfig(config_dir);
   options.vision_sigma_from_mean_distance = !per_relation_sigma;
   vgn::makeDirectories(out_folder);
   std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
@@ -322,19 +337,20 @@ int main(int argc, char** argv) {
   opt->add_option("--ground-truth", truth_file, "pose graph with the true poses (errors after rigid alignment)");
   opt->add_option("--max-sweeps", max_sweeps, "triplet-relax: maximum number of sweeps over all nodes");
 
-  std::string config_dir = std::string(VGN_SOURCE_DIR) + "/config";
+  std::string config_dir = defaultConfigDir();
   std::vector<double> place;
   int places = 10;
   double grid_spacing = 0.10;
   double grid_radius = 0.80;
   std::string catchment_out = "vgn_catchment";
-  std::string catchment_robot = config_dir + "/robot.yaml";
-  std::string catchment_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  std::string catchment_robot;  // default: CONFIG/robot.yaml
+  std::string catchment_arena;  // default: CONFIG/arenas/cluttered_300x300.yaml
   std::uint64_t catchment_seed = 1;
   auto* catch_cmd = app.add_subcommand("catchment", "catchment area, homing range, region of uncertainty (eqs 2, 5-7)");
-  catch_cmd->add_option("--arena", catchment_arena, "arena YAML file");
-  catch_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
-  catch_cmd->add_option("--config", config_dir, "folder with homing.yaml and odometry.yaml");
+  catch_cmd->add_option("--arena", catchment_arena, "arena YAML file (default: CONFIG/arenas/cluttered_300x300.yaml)");
+  catch_cmd->add_option("--robot", catchment_robot, "robot description YAML file (default: CONFIG/robot.yaml)");
+  catch_cmd->add_option("--config", config_dir, "CONFIG: folder with homing.yaml and odometry.yaml")
+      ->capture_default_str();
   catch_cmd->add_option("--place", place, "x_m y_m theta_deg of the snapshot (default: --places random ones)")
       ->expected(3);
   catch_cmd->add_option("--places", places, "number of random snapshot places");
@@ -343,14 +359,14 @@ int main(int argc, char** argv) {
   catch_cmd->add_option("--grid-radius", grid_radius, "start grid radius in metres");
   catch_cmd->add_option("--out", catchment_out, "result folder");
 
-  std::string reconstruct_arena = config_dir + "/arenas/toyhouses_140x120.yaml";
+  std::string reconstruct_arena;  // default: CONFIG/arenas/toyhouses_140x120.yaml
   std::string reconstruct_out = "vgn_reconstruct";
   std::uint64_t reconstruct_seed = 1;
   int reconstruct_seeds = 1;
   auto* rec_cmd = app.add_subcommand("reconstruct", "trajectory reconstruction of section 5.1 (four conditions)");
-  rec_cmd->add_option("--arena", reconstruct_arena, "arena YAML file");
-  rec_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
-  rec_cmd->add_option("--config", config_dir, "folder with odometry.yaml");
+  rec_cmd->add_option("--arena", reconstruct_arena, "arena YAML file (default: CONFIG/arenas/toyhouses_140x120.yaml)");
+  rec_cmd->add_option("--robot", catchment_robot, "robot description YAML file (default: CONFIG/robot.yaml)");
+  rec_cmd->add_option("--config", config_dir, "CONFIG: folder with odometry.yaml")->capture_default_str();
   rec_cmd->add_option("--seed", reconstruct_seed, "first seed");
   rec_cmd->add_option("--seeds", reconstruct_seeds, "number of seeds (seed, seed + 1, ...)");
   rec_cmd->add_option("--out", reconstruct_out, "result folder");
@@ -359,6 +375,9 @@ int main(int argc, char** argv) {
                     "vision relations' distance sigma from each one's own measured distance, not the mean");
 
   CLI11_PARSE(app, argc, argv);
+  if (catchment_robot.empty()) catchment_robot = config_dir + "/robot.yaml";
+  if (catchment_arena.empty()) catchment_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  if (reconstruct_arena.empty()) reconstruct_arena = config_dir + "/arenas/toyhouses_140x120.yaml";
   try {
     if (*check) return checkArena(arena_path, robot_radius);
     if (*generate) return generateArena(gen, seed, out);

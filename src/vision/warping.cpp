@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
@@ -754,6 +755,15 @@ std::unique_ptr<SnapshotHoming> makeSnapshotHoming(const std::string& method, in
   if (method == "min-warping") return std::make_unique<MinWarping>(pixels, options);
   throw InvalidArgument("makeSnapshotHoming: method: expected \"warping\" or \"min-warping\", got \"" +
                         method + "\"");
+}
+
+void parseWarpingOptions(const YamlReader& w, WarpingOptions* options) {
+  w.rejectUnknownKeys({"alpha_steps", "psi_steps", "rho_steps", "rho_max", "blur_sigma_px"});
+  options->alpha_steps = w.positiveInt("alpha_steps", options->alpha_steps);
+  options->psi_steps = w.positiveInt("psi_steps", options->psi_steps);
+  options->rho_steps = w.positiveInt("rho_steps", options->rho_steps);
+  options->rho_max = w.unitDouble("rho_max", options->rho_max);
+  options->blur_sigma_px = w.nonNegativeDouble("blur_sigma_px", options->blur_sigma_px);
 }
 
 }  // namespace vgn

@@ -10,7 +10,13 @@
 
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/yaml_params.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/arena_sim_options.h"
+#include "view_graph_nav/ros/graph_mapper_options.h"
+#include "view_graph_nav/ros/homing_options.h"
+#include "view_graph_nav/ros/odometry_options.h"
+#include "view_graph_nav/ros/panorama_renderer_options.h"
+#include "view_graph_nav/ros/reconstruction_driver_options.h"
+#include "view_graph_nav/ros/spiral_demo_options.h"
 #include "view_graph_nav/sim/arena.h"
 #include "view_graph_nav/robot/robot_description.h"
 

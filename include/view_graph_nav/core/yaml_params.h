@@ -4,6 +4,7 @@
 // checked by plain unit tests.
 #pragma once
 
+#include <cstdint>
 #include <set>
 #include <string>
 #include <vector>
@@ -28,6 +29,8 @@ class YamlReader {
   int optionalInt(const std::string& key, int fallback) const;
   int positiveInt(const std::string& key, int fallback) const;
   bool optionalBool(const std::string& key, bool fallback) const;
+  // A random seed: an integer >= 0.
+  std::uint64_t seed(const std::string& key, std::uint64_t fallback) const;
   std::string requiredString(const std::string& key) const;
   std::string optionalString(const std::string& key, const std::string& fallback) const;
   std::vector<double> doubleList(const std::string& key, std::size_t expected_size) const;  // required

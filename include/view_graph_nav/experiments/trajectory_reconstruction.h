@@ -34,6 +34,8 @@
 
 namespace vgn {
 
+class YamlReader;  // core/yaml_params.h
+
 struct ReconstructionOptions {
   // The spiral (experiments/spiral.h), centred on the start pose, followed by pure pursuit on odometry.
   double start_radius_m = 0.05;
@@ -78,6 +80,12 @@ struct ReconstructionOptions {
   static PathIntegratorOptions defaultIntegrator();
   static WarpingOptions defaultWarping();
 };
+
+// Reads the experiment keys start_radius_m, turn_spacing_m, max_radius_m, node_spacing_m,
+// odometry_noise_fraction, landmark_radius_m, max_link_distance_m and the section
+// motion_model: {alpha1..alpha4, segment_length_m, segment_angle_deg} (other keys there are ignored) of r
+// over *options; other keys of r are the caller's. Validates; throws ConfigError "SOURCE: …".
+void parseReconstructionOptions(const YamlReader& r, ReconstructionOptions* options);
 
 struct ReconstructionNode {
   double t_s = 0.0;

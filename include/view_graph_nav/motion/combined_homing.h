@@ -47,6 +47,8 @@
 
 namespace vgn {
 
+class YamlReader;  // core/yaml_params.h
+
 // A snapshot with the time it was taken (the renderer's stamp, on the controller's clock).
 struct StampedSnapshot {
   double stamp_s = 0.0;
@@ -71,6 +73,25 @@ struct CombinedHomingOptions {
   // Throws InvalidArgument naming the first offending field (also of the nested options).
   void validate() const;
 };
+
+// Reads a homing section (landmark_distance_m, step_gain, max_step_m, success_distance_ratio,
+// success_iterations, max_iterations, max_avoidance_episodes, settle_s, snapshot_timeout_s) over
+// *options; refuses other keys.
+void parseCombinedHomingOptions(const YamlReader& r, CombinedHomingOptions* options);
+
+// The homing controller as the homing node and the in-process trials configure it (config/homing.yaml).
+struct HomingControllerOptions {
+  std::string method = "warping";    // "warping" or "min-warping"
+  WarpingOptions warping;
+  CombinedHomingOptions homing;      // homing.relative_integrator from the motion_model section
+  double control_rate_hz = 20.0;     // sim time
+};
+
+// Reads method, control_rate_hz and the sections warping, homing, move, avoidance and
+// motion_model: {alpha1..alpha4, segment_length_m, segment_angle_deg} (other keys there are ignored, so
+// the odometry node's YAML can be loaded into it) of r; other keys of r are the caller's. Validates;
+// throws ConfigError "SOURCE: …".
+HomingControllerOptions parseHomingControllerOptions(const YamlReader& r);
 
 enum class HomingState { kIdle, kRunning, kSucceeded, kFailed };
 

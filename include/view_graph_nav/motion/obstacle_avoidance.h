@@ -21,6 +21,8 @@
 
 namespace vgn {
 
+class YamlReader;  // core/yaml_params.h
+
 // A body twist command (REP-103: v forward, omega counter-clockwise). What every motion layer
 // returns and what the homing node publishes on cmd_vel.
 struct VelocityCommand {
@@ -74,6 +76,9 @@ struct ObstacleAvoidanceOptions {
   // Throws InvalidArgument naming the first offending field.
   void validate() const;
 };
+
+// Reads an avoidance section (trigger_threshold, clear_threshold) over *options; refuses other keys.
+void parseObstacleAvoidanceOptions(const YamlReader& r, ObstacleAvoidanceOptions* options);
 
 // The predefined motor responses of the lookup table.
 enum class AvoidanceResponse {

@@ -17,6 +17,8 @@
 
 namespace vgn {
 
+class YamlReader;  // core/yaml_params.h
+
 struct PathIntegratorOptions {
   OdometryMotionModel model;
   double segment_length_m = 0.05;
@@ -25,6 +27,10 @@ struct PathIntegratorOptions {
   // Throws InvalidArgument naming the offending field.
   void validate() const;
 };
+
+// Reads the motion-model keys alpha1..alpha4, segment_length_m and segment_angle_deg of r over
+// *integrator; other keys of r are the caller's (so the odometry node's YAML can be read into it).
+void parseMotionModelKeys(const YamlReader& r, PathIntegratorOptions* integrator);
 
 class PathIntegrator {
  public:

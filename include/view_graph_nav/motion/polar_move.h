@@ -17,6 +17,8 @@
 
 namespace vgn {
 
+class YamlReader;  // core/yaml_params.h
+
 struct PolarMoveOptions {
   double max_turn_speed_rad_per_s = 1.5;
   double min_turn_speed_rad_per_s = 0.15;
@@ -35,6 +37,10 @@ struct PolarMoveOptions {
   // Throws InvalidArgument naming the first offending field.
   void validate() const;
 };
+
+// Reads a move section (drive_speed_m_per_s, max_turn_speed_rad_per_s, obstacle_threshold) over
+// *options; refuses other keys.
+void parsePolarMoveOptions(const YamlReader& r, PolarMoveOptions* options);
 
 enum class PolarMoveStatus {
   kIdle,  // never started, or cancelled

@@ -10,7 +10,7 @@
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include "view_graph_nav/SetPose.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/arena_sim_options.h"
 #include "view_graph_nav/sim/simulation.h"
 
 namespace vgn {

@@ -16,7 +16,7 @@
 #include "view_graph_nav/Optimize.h"
 #include "view_graph_nav/ViewGraph.h"
 #include "view_graph_nav/graph/graph_mapper.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/graph_mapper_options.h"
 
 namespace vgn {
 

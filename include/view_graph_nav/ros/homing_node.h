@@ -15,7 +15,7 @@
 #include "view_graph_nav/MoveAction.h"
 #include "view_graph_nav/Snapshot.h"
 #include "view_graph_nav/motion/combined_homing.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/homing_options.h"
 
 namespace vgn {
 

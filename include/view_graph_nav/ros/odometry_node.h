@@ -8,7 +8,7 @@
 
 #include "view_graph_nav/WheelEncoders.h"
 #include "view_graph_nav/motion/wheel_odometry.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/odometry_options.h"
 
 namespace vgn {
 

@@ -8,7 +8,7 @@
 #include <ros/ros.h>
 
 #include "view_graph_nav/core/random.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/panorama_renderer_options.h"
 #include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace vgn {

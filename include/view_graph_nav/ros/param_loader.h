@@ -1,5 +1,5 @@
 // Reads a node's private parameters as one YAML mapping, so that the core's option parsers
-// (node_options.h) can check them with the same messages as for a config file.
+// (ros/*_options.h) can check them with the same messages as for a config file.
 #pragma once
 
 #include <string>

@@ -17,7 +17,7 @@
 
 #include "view_graph_nav/MoveAction.h"
 #include "view_graph_nav/Snapshot.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/reconstruction_driver_options.h"
 
 namespace vgn {
 

@@ -12,7 +12,7 @@
 #include "view_graph_nav/Snapshot.h"
 #include "view_graph_nav/experiments/spiral.h"
 #include "view_graph_nav/experiments/spiral_run.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/ros/spiral_demo_options.h"
 
 namespace vgn {
 

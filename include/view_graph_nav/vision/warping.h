@@ -20,6 +20,8 @@
 
 namespace vgn {
 
+class YamlReader;  // core/yaml_params.h
+
 // The hypothesis grids: α_j = j·2π/alpha_steps, ψ_k = k·2π/psi_steps (both over the full circle),
 // ρ_r = r·rho_max/(rho_steps − 1). Both images are blurred (blur_sigma_px, 0 = none), and the snapshot S
 // is mean-subtracted and scaled to unit variance (norm √N).
@@ -34,6 +36,10 @@ struct WarpingOptions {
   // 0 < rho_max < 1, blur_sigma_px finite and ≥ 0.
   void validate() const;
 };
+
+// Reads a warping section (alpha_steps, psi_steps, rho_steps, rho_max, blur_sigma_px) over *options;
+// refuses other keys. Validation is the caller's (validate()).
+void parseWarpingOptions(const YamlReader& r, WarpingOptions* options);
 
 // The equal-distance warping of one bearing: where a landmark seen at bearing θ from the snapshot position
 // appears in the current view under the hypothesis (α, ψ, ρ):

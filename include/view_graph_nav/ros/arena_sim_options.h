@@ -1,0 +1,31 @@
+// The arena_sim node's options (config/arena_sim.yaml).
+// Plain struct with unit-suffixed fields, parsed from a YAML mapping (the node's private parameters,
+// converted by param_loader.h, or a shipped config file in tests). No ROS include here.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+namespace vgn {
+
+struct ArenaSimOptions {
+  std::string arena_file;             // required
+  std::string robot_file;             // required
+  double step_s = 0.01;               // fixed physics step
+  double real_time_factor = 1.0;      // 1 = real time, N = N× faster, 0 = as fast as possible
+  std::uint64_t seed = 1;
+  double encoder_rate_hz = 50.0;
+  double ir_rate_hz = 20.0;
+  double ground_truth_rate_hz = 50.0;
+  double cmd_vel_timeout_s = 0.5;     // the robot stops when no command came for this long (sim time)
+  std::string world_frame = "world";
+  std::string base_frame = "base_link";
+  std::string map_frame = "map";
+  bool publish_world_to_map = true;   // static world → map at the start pose, for visualisation only
+};
+
+ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& source);
+
+}  // namespace vgn

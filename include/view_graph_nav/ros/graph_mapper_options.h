@@ -1,0 +1,26 @@
+// The graph_mapper node's options (config/graph_mapper.yaml).
+// Plain struct with unit-suffixed fields, parsed from a YAML mapping (the node's private parameters,
+// converted by param_loader.h, or a shipped config file in tests). No ROS include here.
+#pragma once
+
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+namespace vgn {
+
+struct GraphMapperNodeOptions {
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+  double tf_rate_hz = 20.0;          // map → odom publication rate
+  double tf_future_s = 0.1;          // stamp the correction this far ahead (tf lookups just after it)
+  double move_threshold_m = 1e-4;    // relaxation: a node moving more queues its neighbours
+  double total_move_threshold_m = 1e-5;
+  int max_node_updates = 200;        // relaxation cap per measurement
+  int max_iterations = 200;          // batch solver iterations
+  double node_marker_size_m = 0.03;
+};
+
+GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const std::string& source);
+
+}  // namespace vgn

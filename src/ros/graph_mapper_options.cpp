@@ -1,0 +1,26 @@
+#include "view_graph_nav/ros/graph_mapper_options.h"
+
+#include "view_graph_nav/core/yaml_params.h"
+#include "view_graph_nav/ros/node_keys.h"
+
+namespace vgn {
+
+GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withNodeKeys({"map_frame", "odom_frame", "tf_rate_hz", "tf_future_s", "move_threshold_m",
+                                    "total_move_threshold_m", "max_node_updates", "max_iterations",
+                                    "node_marker_size_m"}));
+  GraphMapperNodeOptions o;
+  o.map_frame = r.optionalString("map_frame", o.map_frame);
+  o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
+  o.tf_rate_hz = r.positiveDouble("tf_rate_hz", o.tf_rate_hz);
+  o.tf_future_s = r.nonNegativeDouble("tf_future_s", o.tf_future_s);
+  o.move_threshold_m = r.positiveDouble("move_threshold_m", o.move_threshold_m);
+  o.total_move_threshold_m = r.positiveDouble("total_move_threshold_m", o.total_move_threshold_m);
+  o.max_node_updates = r.positiveInt("max_node_updates", o.max_node_updates);
+  o.max_iterations = r.positiveInt("max_iterations", o.max_iterations);
+  o.node_marker_size_m = r.positiveDouble("node_marker_size_m", o.node_marker_size_m);
+  return o;
+}
+
+}  // namespace vgn
