@@ -29,90 +29,106 @@ add_service_files(FILES
 add_action_files(FILES Home.action Move.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
+# One library per layer (DESIGN.md, "Layers"), each linked only to the layers before it; Box2D, Ceres and
+# OpenCV are linked where they are used, PRIVATE unless a public header needs them.
+set(VGN_LAYER_LIBRARIES
+  view_graph_nav_core view_graph_nav_robot view_graph_nav_vision view_graph_nav_motion view_graph_nav_graph
+  view_graph_nav_sim view_graph_nav_experiments)
+set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper homing reconstruction_driver)
+set(VGN_NODE_LIBRARIES)
+foreach(node ${VGN_NODES})
+  list(APPEND VGN_NODE_LIBRARIES view_graph_nav_${node}_node)
+endforeach()
+
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES view_graph_nav_core view_graph_nav_ros
+  LIBRARIES ${VGN_LAYER_LIBRARIES} view_graph_nav_ros ${VGN_NODE_LIBRARIES}
   CATKIN_DEPENDS message_runtime ${VGN_CATKIN_COMPONENTS}
-  DEPENDS EIGEN3 OpenCV)
+  # What the public headers need; Box2D (sim) and Ceres (graph) are private to the shared libraries.
+  DEPENDS EIGEN3 OpenCV YAML_CPP)
+
+# vgn_add_layer(NAME SOURCES… [DEPENDS layer…] [PUBLIC_LIBS …] [PRIVATE_LIBS …])
+function(vgn_add_layer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPENDS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  add_library(view_graph_nav_${name} ${ARG_SOURCES})
+  target_compile_options(view_graph_nav_${name} PRIVATE ${VGN_WARNINGS})
+  foreach(dep ${ARG_DEPENDS})
+    target_link_libraries(view_graph_nav_${name} PUBLIC view_graph_nav_${dep})
+  endforeach()
+  target_link_libraries(view_graph_nav_${name} PUBLIC ${ARG_PUBLIC_LIBS} PRIVATE ${ARG_PRIVATE_LIBS})
+endfunction()
 
 # ---------------------------------------------------------------------------------------------------
-# Core library: everything the paper computes, no ROS include anywhere.
-add_library(view_graph_nav_core
-  src/core/atomic_file.cpp
-  src/core/geometry.cpp
-  src/core/validation.cpp
-  src/core/yaml_params.cpp
-  src/sim/arena.cpp
-  src/sim/ray_caster.cpp
-  src/sim/robot.cpp
-  src/robot/robot_description.cpp
-  src/sim/simulation.cpp
-  src/sim/world.cpp
-  src/sim/panorama_renderer.cpp
-  src/vision/snapshot_ops.cpp
-  src/vision/warping.cpp
-  src/motion/combined_homing.cpp
-  src/motion/diff_drive.cpp
-  src/motion/motion_model.cpp
-  src/motion/obstacle_avoidance.cpp
-  src/motion/path_integrator.cpp
-  src/motion/polar_move.cpp
-  src/motion/wheel_odometry.cpp
-  src/graph/embedding.cpp
-  src/graph/embedding_costs.cpp
-  src/graph/graph_mapper.cpp
-  src/graph/pose_graph.cpp
-  src/graph/relaxation.cpp
-  src/graph/synthetic_graph.cpp
-  src/graph/view_graph.cpp
-  src/graph/view_graph_io.cpp
-  src/experiments/catchment.cpp
-  src/experiments/figures.cpp
-  src/experiments/homing_trial.cpp
-  src/experiments/metrics.cpp
-  src/experiments/spiral.cpp
-  src/experiments/spiral_run.cpp
-  src/experiments/trajectory_io.cpp
-  src/experiments/trajectory_reconstruction.cpp
-  # The nodes' option parsers read YAML only (no ROS include), so the unit tests run them without ROS.
-  src/ros/arena_sim_options.cpp
-  src/ros/graph_mapper_options.cpp
-  src/ros/homing_options.cpp
-  src/ros/odometry_options.cpp
-  src/ros/panorama_renderer_options.cpp
-  src/ros/reconstruction_driver_options.cpp
-  src/ros/spiral_demo_options.cpp)
+# The ROS-free core: no ROS include anywhere.
+vgn_add_layer(core
+  SOURCES src/core/atomic_file.cpp src/core/geometry.cpp src/core/validation.cpp src/core/yaml_params.cpp
+  PUBLIC_LIBS yaml-cpp)
 target_include_directories(view_graph_nav_core PUBLIC include)
-target_include_directories(view_graph_nav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR} ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(view_graph_nav_core PUBLIC box2d::box2d yaml-cpp ${OpenCV_LIBS} Ceres::ceres)
-target_compile_options(view_graph_nav_core PRIVATE ${VGN_WARNINGS})
+target_include_directories(view_graph_nav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
+vgn_add_layer(robot
+  SOURCES src/robot/robot_description.cpp
+  DEPENDS core)
+vgn_add_layer(vision
+  SOURCES src/vision/snapshot_ops.cpp src/vision/warping.cpp
+  DEPENDS core)
+vgn_add_layer(motion
+  SOURCES
+    src/motion/combined_homing.cpp src/motion/diff_drive.cpp src/motion/motion_model.cpp
+    src/motion/obstacle_avoidance.cpp src/motion/path_integrator.cpp src/motion/polar_move.cpp
+    src/motion/wheel_odometry.cpp
+  DEPENDS core robot vision)
+vgn_add_layer(graph
+  SOURCES
+    src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/graph_mapper.cpp src/graph/pose_graph.cpp
+    src/graph/relaxation.cpp src/graph/synthetic_graph.cpp src/graph/view_graph.cpp src/graph/view_graph_io.cpp
+  DEPENDS core vision
+  PRIVATE_LIBS Ceres::ceres)
+vgn_add_layer(sim
+  SOURCES
+    src/sim/arena.cpp src/sim/panorama_renderer.cpp src/sim/ray_caster.cpp src/sim/robot.cpp
+    src/sim/simulation.cpp src/sim/world.cpp
+  DEPENDS core robot vision motion
+  PRIVATE_LIBS box2d::box2d)
+vgn_add_layer(experiments
+  SOURCES
+    src/experiments/catchment.cpp src/experiments/figures.cpp src/experiments/homing_trial.cpp
+    src/experiments/metrics.cpp src/experiments/spiral.cpp src/experiments/spiral_run.cpp
+    src/experiments/trajectory_io.cpp src/experiments/trajectory_reconstruction.cpp
+  DEPENDS core robot vision motion graph sim
+  PUBLIC_LIBS opencv_core
+  PRIVATE_LIBS ${OpenCV_LIBS})
+# Public headers of experiments/ use cv::Mat.
+target_include_directories(view_graph_nav_experiments SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 # ---------------------------------------------------------------------------------------------------
-# ROS layer: one class per node, conversions and parameter loading.
-add_library(view_graph_nav_ros
-  src/ros/arena_sim_node.cpp
-  src/ros/conversions.cpp
-  src/ros/graph_mapper_node.cpp
-  src/ros/homing_node.cpp
-  src/ros/odometry_node.cpp
-  src/ros/panorama_renderer_node.cpp
-  src/ros/param_loader.cpp
-  src/ros/reconstruction_driver_node.cpp
-  src/ros/spiral_demo_node.cpp)
+# ROS layer: conversions and parameter loading, then one library per node (its class and its ROS-free
+# options parser), linked to the layers that node needs only: the nodes that run on a real robot
+# (odometry, homing, graph_mapper) link no simulator code.
+add_library(view_graph_nav_ros src/ros/conversions.cpp src/ros/param_loader.cpp)
 target_include_directories(view_graph_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_core ${catkin_LIBRARIES})
+target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_vision ${catkin_LIBRARIES})
 target_compile_options(view_graph_nav_ros PRIVATE ${VGN_WARNINGS})
 add_dependencies(view_graph_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
-set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper homing reconstruction_driver)
+set(VGN_NODE_LAYER_arena_sim sim)
+set(VGN_NODE_LAYER_panorama_renderer sim)
+set(VGN_NODE_LAYER_odometry motion)
+set(VGN_NODE_LAYER_homing motion)
+set(VGN_NODE_LAYER_graph_mapper graph)
+set(VGN_NODE_LAYER_spiral_demo experiments)
+set(VGN_NODE_LAYER_reconstruction_driver experiments)
 foreach(node ${VGN_NODES})
+  add_library(view_graph_nav_${node}_node src/ros/${node}_node.cpp src/ros/${node}_options.cpp)
+  target_link_libraries(view_graph_nav_${node}_node
+    PUBLIC view_graph_nav_ros view_graph_nav_${VGN_NODE_LAYER_${node}})
+  target_compile_options(view_graph_nav_${node}_node PRIVATE ${VGN_WARNINGS})
   add_executable(${node} src/nodes/${node}_node.cpp)
-  target_link_libraries(${node} view_graph_nav_ros)
+  target_link_libraries(${node} view_graph_nav_${node}_node)
   target_compile_options(${node} PRIVATE ${VGN_WARNINGS})
 endforeach()
 
 add_executable(vgn src/tools/vgn.cpp)
-target_link_libraries(vgn view_graph_nav_core CLI11::CLI11)
+target_link_libraries(vgn view_graph_nav_experiments CLI11::CLI11)
 target_compile_options(vgn PRIVATE ${VGN_WARNINGS})
 # vgn's default --config is the share folder beside it (<prefix>/share/view_graph_nav/config); in the
 # devel space that folder is a link to the source's config/.
@@ -121,7 +137,7 @@ file(CREATE_LINK ${PROJECT_SOURCE_DIR}/config ${CATKIN_DEVEL_PREFIX}/${CATKIN_PA
   SYMBOLIC)
 
 catkin_install_python(PROGRAMS scripts/static_frame.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS view_graph_nav_core view_graph_nav_ros ${VGN_NODES} vgn
+install(TARGETS ${VGN_LAYER_LIBRARIES} view_graph_nav_ros ${VGN_NODE_LIBRARIES} ${VGN_NODES} vgn
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -132,47 +148,30 @@ install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # Tests: unit tests (gtest, no roscore) and integration tests (rostest).
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  set(VGN_UNIT_TESTS
-    atomic_file
-    catchment
-    combined_homing
-    configuration_files
-    diff_drive
-    embedding
-    embedding_costs
-    figures
-    geometry
-    graph_mapper
-    homing_trial
-    metrics
-    motion_model
-    obstacle_avoidance
-    panorama_renderer
-    path_integrator
-    polar_move
-    pose_graph
-    ray_caster
-    relaxation
-    robot_sensors
-    simulation
-    snapshot_ops
-    spiral
-    synthetic_graph
-    arena
-    trajectory_io
-    trajectory_reconstruction
-    view_graph
-    view_graph_io
-    warping
-    wheel_odometry
-    world)
-  foreach(name ${VGN_UNIT_TESTS})
-    catkin_add_gtest(test_${name} test/unit/test_${name}.cpp)
-    target_link_libraries(test_${name} view_graph_nav_core gtest_main)
-    target_compile_definitions(test_${name} PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    target_compile_options(test_${name} PRIVATE ${VGN_WARNINGS})
+  # Unit tests, each linked to the layer it tests (or the simulator, for closed-loop tests); the
+  # layer test reads the source tree.
+  set(VGN_UNIT_TESTS_core atomic_file geometry)
+  set(VGN_UNIT_TESTS_vision snapshot_ops)
+  set(VGN_UNIT_TESTS_motion combined_homing diff_drive motion_model path_integrator wheel_odometry)
+  set(VGN_UNIT_TESTS_graph embedding embedding_costs graph_mapper pose_graph relaxation synthetic_graph view_graph view_graph_io)
+  set(VGN_UNIT_TESTS_sim arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
+  set(VGN_UNIT_TESTS_experiments catchment figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
+  set(VGN_UNIT_TESTS_ros configuration_files)
+  foreach(layer core vision motion graph sim experiments ros)
+    foreach(name ${VGN_UNIT_TESTS_${layer}})
+      catkin_add_gtest(test_${name} test/unit/test_${name}.cpp)
+      if(layer STREQUAL "ros")
+        target_link_libraries(test_${name} ${VGN_NODE_LIBRARIES} view_graph_nav_sim gtest_main)
+      else()
+        target_link_libraries(test_${name} view_graph_nav_${layer} gtest_main)
+      endif()
+      target_compile_definitions(test_${name} PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+      target_compile_options(test_${name} PRIVATE ${VGN_WARNINGS})
+    endforeach()
   endforeach()
-  target_link_libraries(test_configuration_files view_graph_nav_ros)
+  # These read back the PNG figures they write.
+  target_link_libraries(test_catchment ${OpenCV_LIBS})
+  target_link_libraries(test_figures ${OpenCV_LIBS})
 
   add_rostest_gtest(test_sim_integration test/integration/sim.test test/integration/sim_checker.cpp)
   target_link_libraries(test_sim_integration view_graph_nav_ros ${catkin_LIBRARIES})
@@ -192,7 +191,7 @@ if(VGN_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   foreach(name graph renderer simulation warping)
     add_executable(bench_${name} bench/bench_${name}.cpp)
-    target_link_libraries(bench_${name} view_graph_nav_core benchmark::benchmark)
+    target_link_libraries(bench_${name} view_graph_nav_experiments benchmark::benchmark)
     target_compile_definitions(bench_${name} PRIVATE VGN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     target_compile_options(bench_${name} PRIVATE ${VGN_WARNINGS})
   endforeach()
