@@ -80,7 +80,8 @@ vgn_add_layer(motion
 vgn_add_layer(graph
   SOURCES
     src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/graph_mapper.cpp src/graph/pose_graph.cpp
-    src/graph/relaxation.cpp src/graph/synthetic_graph.cpp src/graph/view_graph.cpp src/graph/view_graph_io.cpp
+    src/graph/relaxation.cpp src/graph/synthetic_graph.cpp src/graph/view_graph.cpp
+    src/graph/view_graph_io.cpp
   DEPENDS core vision
   PRIVATE_LIBS Ceres::ceres)
 vgn_add_layer(sim
@@ -150,12 +151,15 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   # Unit tests, each linked to the layer it tests (or the simulator, for closed-loop tests); the
   # layer test reads the source tree.
-  set(VGN_UNIT_TESTS_core atomic_file geometry)
+  set(VGN_UNIT_TESTS_core atomic_file geometry layers)
   set(VGN_UNIT_TESTS_vision snapshot_ops)
   set(VGN_UNIT_TESTS_motion combined_homing diff_drive motion_model path_integrator wheel_odometry)
-  set(VGN_UNIT_TESTS_graph embedding embedding_costs graph_mapper pose_graph relaxation synthetic_graph view_graph view_graph_io)
-  set(VGN_UNIT_TESTS_sim arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
-  set(VGN_UNIT_TESTS_experiments catchment figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
+  set(VGN_UNIT_TESTS_graph
+    embedding embedding_costs graph_mapper pose_graph relaxation synthetic_graph view_graph view_graph_io)
+  set(VGN_UNIT_TESTS_sim
+    arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
+  set(VGN_UNIT_TESTS_experiments
+    catchment figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
   set(VGN_UNIT_TESTS_ros configuration_files)
   foreach(layer core vision motion graph sim experiments ros)
     foreach(name ${VGN_UNIT_TESTS_${layer}})
