@@ -86,8 +86,8 @@ vgn_add_layer(graph
   PRIVATE_LIBS Ceres::ceres)
 vgn_add_layer(sim
   SOURCES
-    src/sim/arena.cpp src/sim/panorama_renderer.cpp src/sim/ray_caster.cpp src/sim/robot.cpp
-    src/sim/simulation.cpp src/sim/world.cpp
+    src/sim/arena.cpp src/sim/arena_generator.cpp src/sim/arena_io.cpp src/sim/panorama_renderer.cpp
+    src/sim/ray_caster.cpp src/sim/robot.cpp src/sim/simulation.cpp src/sim/world.cpp
   DEPENDS core robot vision motion
   PRIVATE_LIBS box2d::box2d)
 vgn_add_layer(experiments
