@@ -69,7 +69,9 @@ vgn_add_layer(robot
   SOURCES src/robot/robot_description.cpp
   DEPENDS core)
 vgn_add_layer(vision
-  SOURCES src/vision/snapshot_ops.cpp src/vision/warping.cpp
+  SOURCES
+    src/vision/snapshot_ops.cpp src/vision/warping.cpp src/vision/warping_kernels_avx2.cpp
+    src/vision/warping_kernels_portable.cpp src/vision/warping_tables.cpp
   DEPENDS core)
 vgn_add_layer(motion
   SOURCES
