@@ -81,9 +81,9 @@ vgn_add_layer(motion
   DEPENDS core robot vision)
 vgn_add_layer(graph
   SOURCES
-    src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/graph_mapper.cpp src/graph/pose_graph.cpp
-    src/graph/relaxation.cpp src/graph/synthetic_graph.cpp src/graph/view_graph.cpp
-    src/graph/view_graph_io.cpp
+    src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/graph_mapper.cpp
+    src/graph/measurements.cpp src/graph/pose_graph.cpp src/graph/relaxation.cpp src/graph/synthetic_graph.cpp
+    src/graph/view_graph.cpp src/graph/view_graph_io.cpp
   DEPENDS core vision
   PRIVATE_LIBS Ceres::ceres)
 vgn_add_layer(sim
@@ -96,7 +96,8 @@ vgn_add_layer(experiments
   SOURCES
     src/experiments/catchment.cpp src/experiments/figures.cpp src/experiments/homing_trial.cpp
     src/experiments/metrics.cpp src/experiments/spiral.cpp src/experiments/spiral_run.cpp
-    src/experiments/trajectory_io.cpp src/experiments/trajectory_reconstruction.cpp
+    src/experiments/reconstruction_results.cpp src/experiments/trajectory_io.cpp
+    src/experiments/trajectory_reconstruction.cpp
   DEPENDS core robot vision motion graph sim
   PUBLIC_LIBS opencv_core
   PRIVATE_LIBS ${OpenCV_LIBS})

@@ -1,6 +1,7 @@
 #include "view_graph_nav/core/validation.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "view_graph_nav/core/errors.h"
@@ -21,6 +22,12 @@ std::string formatNumber(double value) {
   out.precision(9);
   out << value;
   return out.str();
+}
+
+std::string formatSignificant(double value, int significant_digits) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*g", significant_digits, value);
+  return buffer;
 }
 
 void throwExpected(const std::string& where, const std::string& field, const std::string& expected,

@@ -13,6 +13,7 @@
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/random.h"
+#include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/experiments/spiral.h"
@@ -35,57 +36,6 @@ void requireNonNegative(double value, const char* field) {
   }
 }
 
-std::string num(double v, int precision = 4) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*g", precision, v);
-  return buffer;
-}
-
-// A pose relation's delta seen from node `from_node`: the relation itself or its inverse.
-Pose2 relationFrom(const PoseRelation& r, const Eigen::Vector3d& v, NodeId from_node) {
-  const Pose2 delta = Pose2::fromVector(v);
-  return r.from == from_node ? delta : inverse(delta);
-}
-
-// Positions of j and k in i's frame from the relation joining i and j and the one joining j and k.
-Eigen::Vector4d tripletPositions(const PoseRelation& r_ij, const Eigen::Vector3d& v_ij, const PoseRelation& r_jk,
-                                 const Eigen::Vector3d& v_jk, NodeId i, NodeId j) {
-  const Pose2 t_ij = relationFrom(r_ij, v_ij, i);
-  const Pose2 t_jk = relationFrom(r_jk, v_jk, j);
-  const Pose2 t_ik = compose(t_ij, t_jk);
-  return {t_ij.x, t_ij.y, t_ik.x, t_ik.y};
-}
-
-// The 4×6 Jacobian of tripletPositions with respect to (v_ij, v_jk), by central differences.
-Eigen::Matrix<double, 4, 6> tripletJacobian(const PoseRelation& r_ij, const PoseRelation& r_jk, NodeId i, NodeId j) {
-  Eigen::Matrix<double, 4, 6> J;
-  const double h = 1e-6;
-  const Eigen::Vector3d v1 = r_ij.delta.vector();
-  const Eigen::Vector3d v2 = r_jk.delta.vector();
-  for (int c = 0; c < 6; ++c) {
-    Eigen::Vector3d p1 = v1, m1 = v1, p2 = v2, m2 = v2;
-    if (c < 3) {
-      p1[c] += h;
-      m1[c] -= h;
-    } else {
-      p2[c - 3] += h;
-      m2[c - 3] -= h;
-    }
-    J.col(c) = (tripletPositions(r_ij, p1, r_jk, p2, i, j) - tripletPositions(r_ij, m1, r_jk, m2, i, j)) / (2.0 * h);
-  }
-  return J;
-}
-
-Eigen::Matrix4d propagateTripletCovariance(const PoseRelation& r_ij, const Eigen::Matrix3d& c_ij,
-                                           const PoseRelation& r_jk, const Eigen::Matrix3d& c_jk, NodeId i, NodeId j) {
-  const Eigen::Matrix<double, 4, 6> J = tripletJacobian(r_ij, r_jk, i, j);
-  Eigen::Matrix<double, 6, 6> C = Eigen::Matrix<double, 6, 6>::Zero();
-  C.topLeftCorner<3, 3>() = c_ij;
-  C.bottomRightCorner<3, 3>() = c_jk;
-  Eigen::Matrix4d out = J * C * J.transpose();
-  return 0.5 * (out + out.transpose());
-}
-
 long stepsPer(double rate_hz, double step_s) {
   return std::max(1L, std::lround(1.0 / (rate_hz * step_s)));
 }
@@ -105,15 +55,6 @@ std::vector<double> unwrappedPolarAngles(const std::vector<ReconstructionNode>& 
     previous = raw;
   }
   return phi;
-}
-
-PoseRelation legRelation(const OdometryLeg& leg) {
-  PoseRelation r;
-  r.from = leg.from;
-  r.to = leg.to;
-  r.delta = leg.delta;
-  r.covariance = leg.covariance;
-  return r;
 }
 
 std::vector<HeadingMeasurement> headingsFromRelations(const std::vector<PoseRelation>& relations) {
@@ -218,6 +159,15 @@ WarpingOptions ReconstructionOptions::defaultWarping() {
   o.rho_max = 0.5;
   o.rho_steps = 26;  // ρ step 0.02
   return o;
+}
+
+VisionRelationNoise ReconstructionOptions::visionNoise() const {
+  VisionRelationNoise noise;
+  noise.bearing_sigma_deg = bearing_sigma_deg;
+  noise.distance_sigma_fraction = distance_sigma_fraction;
+  noise.rotation_sigma_deg = rotation_sigma_deg;
+  noise.min_position_sigma_m = min_position_sigma_m;
+  return noise;
 }
 
 void ReconstructionOptions::validate() const {
@@ -400,120 +350,6 @@ void measureVision(ReconstructionRecord* record_ptr, int pixels) {
   }
 }
 
-OdometryLeg noisyLeg(NodeId from, NodeId to, const Pose2& raw, const Eigen::Matrix3d& raw_covariance,
-                     double noise_fraction, Random& rng) {
-  OdometryLeg leg;
-  leg.from = from;
-  leg.to = to;
-  const double d = raw.position().norm();
-  const Eigen::Vector3d sigma(noise_fraction * d, noise_fraction * d, noise_fraction * std::abs(raw.theta));
-  leg.noise_covariance = sigma.cwiseAbs2().asDiagonal();
-  leg.delta = {raw.x + rng.gaussian(sigma.x()), raw.y + rng.gaussian(sigma.y()),
-               wrapAngle(raw.theta + rng.gaussian(sigma.z()))};
-  leg.covariance = raw_covariance + leg.noise_covariance + 1e-10 * Eigen::Matrix3d::Identity();
-  leg.covariance = 0.5 * (leg.covariance + leg.covariance.transpose());
-  return leg;
-}
-
-TripletMeasurement tripletFromLegs(const OdometryLeg& first, const OdometryLeg& second) {
-  if (first.to != second.from) throw InvalidArgument("tripletFromLegs: the legs do not share a node");
-  const PoseRelation r1 = legRelation(first), r2 = legRelation(second);
-  TripletMeasurement t;
-  t.i = first.from;
-  t.j = first.to;
-  t.k = second.to;
-  const Eigen::Vector4d x = tripletPositions(r1, r1.delta.vector(), r2, r2.delta.vector(), t.i, t.j);
-  t.x_j = x.head<2>();
-  t.x_k = x.tail<2>();
-  const Eigen::Matrix4d c =
-      propagateTripletCovariance(r1, first.covariance, r2, second.covariance, t.i, t.j) +
-      1e-10 * Eigen::Matrix4d::Identity();
-  t.covariance = 0.5 * (c + c.transpose());
-  return t;
-}
-
-// Eq. 20a.
-double landmarkRadiusFromOdometry(double odometry_distance_m, double lambda) {
-  if (!(odometry_distance_m >= 0.0) || !std::isfinite(odometry_distance_m) || !(lambda > 0.0) ||
-      !std::isfinite(lambda)) {
-    throw InvalidArgument("landmarkRadiusFromOdometry: expected d_odo >= 0 and lambda > 0, got d = " +
-                          num(odometry_distance_m) + ", lambda = " + num(lambda));
-  }
-  return odometry_distance_m / lambda;
-}
-
-// Eq. 20b as corrected in notes §5: the mean of R_e over the odometry edges incident to a or b, not ab.
-std::optional<double> linkLandmarkRadius(const std::vector<ScaledEdge>& edges, NodeId a, NodeId b,
-                                         double min_lambda) {
-  double sum = 0.0;
-  int count = 0;
-  for (const ScaledEdge& e : edges) {
-    const bool is_ab = (e.a == a && e.b == b) || (e.a == b && e.b == a);
-    const bool incident = e.a == a || e.b == a || e.a == b || e.b == b;
-    if (is_ab || !incident || !(e.lambda >= min_lambda)) continue;
-    sum += landmarkRadiusFromOdometry(e.odometry_distance_m, e.lambda);
-    ++count;
-  }
-  if (count == 0) return std::nullopt;
-  return sum / count;
-}
-
-PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m, const ReconstructionOptions& options,
-                            double reference_distance_m) {
-  if (!(landmark_radius_m > 0.0) || !std::isfinite(landmark_radius_m)) {
-    throw InvalidArgument("visionRelation: landmark radius must be positive, got " + num(landmark_radius_m) +
-                          " for link (" + std::to_string(m.a) + ", " + std::to_string(m.b) + ")");
-  }
-  const double d = m.lambda * landmark_radius_m;  // d^h = λR
-  PoseRelation r;
-  r.from = m.a;
-  r.to = m.b;
-  r.delta = {d * std::cos(m.alpha_rad), d * std::sin(m.alpha_rad), wrapAngle(m.psi_rad)};
-  const double d_sigma = reference_distance_m > 0.0 ? reference_distance_m : d;
-  const double sigma_along = std::max(options.distance_sigma_fraction * d_sigma, options.min_position_sigma_m);
-  const double sigma_across = std::max(d_sigma * degToRad(options.bearing_sigma_deg), options.min_position_sigma_m);
-  const Eigen::Matrix2d rot = rotation(m.alpha_rad);
-  const Eigen::Matrix2d polar = Eigen::Vector2d(sigma_along * sigma_along, sigma_across * sigma_across).asDiagonal();
-  r.covariance = Eigen::Matrix3d::Zero();
-  r.covariance.topLeftCorner<2, 2>() = rot * polar * rot.transpose();
-  r.covariance(2, 2) = std::pow(degToRad(options.rotation_sigma_deg), 2);
-  r.covariance = 0.5 * (r.covariance + r.covariance.transpose());
-  return r;
-}
-
-std::vector<TripletMeasurement> tripletsFromRelations(const std::vector<PoseRelation>& relations,
-                                                      const std::function<bool(NodeId, NodeId, NodeId)>& skip) {
-  std::map<NodeId, std::vector<int>> incident;
-  for (int r = 0; r < static_cast<int>(relations.size()); ++r) {
-    incident[relations[r].from].push_back(r);
-    incident[relations[r].to].push_back(r);
-  }
-  std::vector<TripletMeasurement> out;
-  for (const auto& [j, list] : incident) {
-    for (std::size_t p = 0; p < list.size(); ++p) {
-      for (std::size_t q = 0; q < list.size(); ++q) {
-        if (p == q) continue;
-        const PoseRelation& r1 = relations[list[p]];
-        const PoseRelation& r2 = relations[list[q]];
-        const NodeId i = r1.from == j ? r1.to : r1.from;
-        const NodeId k = r2.from == j ? r2.to : r2.from;
-        if (!(i < k)) continue;
-        if (skip && skip(i, j, k)) continue;
-        TripletMeasurement t;
-        t.i = i;
-        t.j = j;
-        t.k = k;
-        const Eigen::Vector4d x = tripletPositions(r1, r1.delta.vector(), r2, r2.delta.vector(), i, j);
-        t.x_j = x.head<2>();
-        t.x_k = x.tail<2>();
-        t.covariance = propagateTripletCovariance(r1, r1.covariance, r2, r2.covariance, i, j);
-        out.push_back(t);
-      }
-    }
-  }
-  return out;
-}
-
 std::vector<Pose2> chainRelations(const Pose2& start, const std::vector<PoseRelation>& relations) {
   std::vector<Pose2> out{start};
   for (std::size_t k = 0; k < relations.size(); ++k) {
@@ -637,110 +473,6 @@ std::vector<ReconstructionResult> reconstructAll(const ReconstructionRecord& rec
   std::vector<ReconstructionResult> out;
   for (ReconstructionCondition c : allConditions()) out.push_back(reconstruct(record, c));
   return out;
-}
-
-void writeReconstructionResults(const ReconstructionRecord& record, const std::vector<ReconstructionResult>& results,
-                                const std::string& folder) {
-  makeDirectories(folder);
-  const int n = static_cast<int>(record.nodes.size());
-  std::vector<Eigen::Vector2d> truth_points;
-  std::vector<StampedPose> truth_tum;
-  for (const ReconstructionNode& node : record.nodes) {
-    truth_points.push_back(node.true_pose.position());
-    truth_tum.push_back({node.t_s, node.true_pose});
-  }
-  writeTum(folder + "/nodes_truth.tum", truth_tum);
-
-  // Fig. 7: one panel per condition; estimates rigidly aligned to the truth (scale errors stay visible).
-  const char* letters = "abcd";
-  std::vector<cv::Mat> panels;
-  std::ostringstream table;
-  table << "condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
-  YAML::Emitter y;
-  y << YAML::BeginMap;
-  y << YAML::Key << "experiment" << YAML::Value << "trajectory_reconstruction (paper 5.1, Fig. 7)";
-  y << YAML::Key << "arena" << YAML::Value << record.arena.name;
-  y << YAML::Key << "seed" << YAML::Value << record.seed;
-  y << YAML::Key << "nodes" << YAML::Value << n;
-  y << YAML::Key << "links" << YAML::Value << static_cast<int>(record.links.size());
-  y << YAML::Key << "duration_s" << YAML::Value << record.duration_s;
-  y << YAML::Key << "true_path_m" << YAML::Value << record.true_path_m;
-  y << YAML::Key << "node_spacing_m" << YAML::Value << record.options.node_spacing_m;
-  y << YAML::Key << "odometry_noise_fraction" << YAML::Value << record.options.odometry_noise_fraction;
-  y << YAML::Key << "landmark_radius_m" << YAML::Value << record.options.landmark_radius_m;
-  y << YAML::Key << "link_selection" << YAML::Value << "nearest node of the previous turn by true position";
-  y << YAML::Key << "conditions" << YAML::Value << YAML::BeginMap;
-  for (std::size_t r = 0; r < results.size(); ++r) {
-    const ReconstructionResult& res = results[r];
-    const std::string name = conditionName(res.condition);
-    if (static_cast<int>(res.estimate.size()) != n) {
-      throw InvalidArgument("writeReconstructionResults: condition " + name + " has " +
-                            std::to_string(res.estimate.size()) + " poses for " + std::to_string(n) + " nodes");
-    }
-    std::vector<Eigen::Vector2d> aligned;
-    std::vector<StampedPose> tum;
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector2d p = res.rigid.alignment.apply(res.estimate[i].position());
-      aligned.push_back(p);
-      tum.push_back({record.nodes[i].t_s,
-                     Pose2{p.x(), p.y(), wrapAngle(res.estimate[i].theta + res.rigid.alignment.rotation_rad)}});
-    }
-    writeTum(folder + "/nodes_" + name + ".tum", tum);
-    const std::string letter(1, letters[static_cast<int>(res.condition)]);
-    const std::string title = letter + ") " + name + ": rigid " + num(100.0 * res.rigid.position_rmse_m, 3) +
-                              " cm, similarity " + num(100.0 * res.similarity.position_rmse_m, 3) + " cm, scale " +
-                              num(res.scale, 3);
-    FigureMarkers true_markers{truth_points, cv::Scalar(150, 150, 150), "true nodes", 4};
-    FigureMarkers estimate_markers{aligned, cv::Scalar(0, 215, 255), "estimate (rigid alignment)", 3};
-    FigurePolyline estimate_line{aligned, cv::Scalar(0, 160, 200), "", 1};
-    panels.push_back(drawArenaFigure(record.arena, {estimate_line}, {true_markers, estimate_markers}, title, 400.0));
-
-    table << name << "," << num(100.0 * res.rigid.position_rmse_m, 6) << ","
-          << num(100.0 * res.similarity.position_rmse_m, 6) << "," << num(res.scale, 6) << ","
-          << num(radToDeg(res.rigid.heading_rmse_rad), 6) << "\n";
-    y << YAML::Key << name << YAML::Value << YAML::BeginMap;
-    y << YAML::Key << "rmse_rigid_cm" << YAML::Value << 100.0 * res.rigid.position_rmse_m;
-    y << YAML::Key << "rmse_similarity_cm" << YAML::Value << 100.0 * res.similarity.position_rmse_m;
-    y << YAML::Key << "max_error_rigid_cm" << YAML::Value << 100.0 * res.rigid.max_position_error_m;
-    y << YAML::Key << "scale" << YAML::Value << res.scale;
-    y << YAML::Key << "heading_rmse_deg" << YAML::Value << radToDeg(res.rigid.heading_rmse_rad);
-    y << YAML::Key << "triplets" << YAML::Value << res.triplets;
-    y << YAML::Key << "headings" << YAML::Value << res.headings;
-    if (res.condition == ReconstructionCondition::kVisionOptimised ||
-        res.condition == ReconstructionCondition::kCombinedOptimised) {
-      y << YAML::Key << "converged" << YAML::Value << res.report.converged;
-      y << YAML::Key << "iterations" << YAML::Value << res.report.iterations;
-    }
-    if (!res.link_landmark_radii_m.empty()) {
-      const auto [lo, hi] = std::minmax_element(res.link_landmark_radii_m.begin(), res.link_landmark_radii_m.end());
-      double mean = 0.0;
-      for (double v : res.link_landmark_radii_m) mean += v;
-      mean /= static_cast<double>(res.link_landmark_radii_m.size());
-      y << YAML::Key << "link_landmark_radius_m" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
-        << "mean" << YAML::Value << mean << YAML::Key << "min" << YAML::Value << *lo << YAML::Key << "max"
-        << YAML::Value << *hi << YAML::EndMap;
-    }
-    y << YAML::EndMap;
-  }
-  y << YAML::EndMap << YAML::EndMap;
-  writeFileAtomically(folder + "/table.csv", table.str());
-  writeFileAtomically(folder + "/summary.yaml", std::string(y.c_str()) + "\n");
-
-  if (!panels.empty()) {
-    int w = 0, h = 0;
-    for (const cv::Mat& p : panels) {
-      w = std::max(w, p.cols);
-      h = std::max(h, p.rows);
-    }
-    const int cols = panels.size() > 1 ? 2 : 1;
-    const int rows = static_cast<int>((panels.size() + 1) / 2);
-    cv::Mat figure(rows * h, cols * w, panels[0].type(), cv::Scalar(255, 255, 255));
-    for (std::size_t p = 0; p < panels.size(); ++p) {
-      const int r = static_cast<int>(p) / 2, c = static_cast<int>(p) % 2;
-      panels[p].copyTo(figure(cv::Rect(c * w, r * h, panels[p].cols, panels[p].rows)));
-    }
-    writePng(folder + "/fig7.png", figure);
-  }
 }
 
 void parseReconstructionOptions(const YamlReader& r, ReconstructionOptions* options) {

@@ -14,6 +14,8 @@ namespace vgn {
 // A number for a message: shortest %g-style text with up to 9 significant digits ("0.1", "1e-12",
 // "3.14159265", "nan", "inf", "-inf").
 std::string formatNumber(double value);
+// A number with `significant_digits` significant digits, %g style ("0.1235", "1.235e-05").
+std::string formatSignificant(double value, int significant_digits);
 
 // Throws InvalidArgument("<where>: <field>: expected <expected>, got <got>").
 [[noreturn]] void throwExpected(const std::string& where, const std::string& field,

@@ -24,6 +24,7 @@
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/measurements.h"
 #include "view_graph_nav/graph/view_graph.h"
 #include "view_graph_nav/motion/path_integrator.h"
 #include "view_graph_nav/sim/arena.h"
@@ -76,6 +77,8 @@ struct ReconstructionOptions {
 
   // Throws InvalidArgument naming the field.
   void validate() const;
+  // The vision-relation noise of the fields above.
+  VisionRelationNoise visionNoise() const;
 
   static PathIntegratorOptions defaultIntegrator();
   static WarpingOptions defaultWarping();
@@ -93,27 +96,6 @@ struct ReconstructionNode {
   Pose2 true_pose;         // world frame
   Pose2 odometry_pose;     // odom frame (the start pose is its origin)
   Snapshot snapshot;       // rendered from the true pose
-};
-
-// An odometry relation between consecutive nodes `from` → `to` = from + 1: the pose of `to` in the frame of
-// `from`, with the paper's noise added, and its covariance (integrator + added noise).
-struct OdometryLeg {
-  NodeId from = -1;
-  NodeId to = -1;
-  Pose2 delta;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d noise_covariance = Eigen::Matrix3d::Zero();  // the added part
-  double distance_m() const { return delta.position().norm(); }  // d^odo of eq. 20a
-};
-
-// The warping between the stored snapshots of a (home) and b (current).
-struct VisionMeasurement {
-  NodeId a = -1;
-  NodeId b = -1;
-  double alpha_rad = 0.0;   // bearing of b seen from a, in a's frame
-  double psi_rad = 0.0;     // heading of b minus heading of a
-  double lambda = 0.0;      // ρ* (distance / R)
-  double similarity = 0.0;
 };
 
 struct ReconstructionRecord {
@@ -141,42 +123,12 @@ ReconstructionRecord recordSpiral(const Arena& arena, const RobotDescription& ro
 // links to the previous turn (replaces record->consecutive_vision and record->links).
 void measureVision(ReconstructionRecord* record, int pixels);
 
-// An odometry leg from → to: `raw` and its covariance plus the paper's extra noise of footnote 6 (σ =
-// fraction·d on x and y, fraction·|Δθ| on θ), drawn from `rng`, with the covariance inflated by it.
-OdometryLeg noisyLeg(NodeId from, NodeId to, const Pose2& raw, const Eigen::Matrix3d& raw_covariance,
-                     double noise_fraction, Random& rng);
+// visionRelation (graph/measurements.h) with the noise of the experiment's options.
+inline PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m,
+                                   const ReconstructionOptions& options, double reference_distance_m = -1.0) {
+  return visionRelation(m, landmark_radius_m, options.visionNoise(), reference_distance_m);
+}
 
-// The triplet (i, j, k) of two consecutive legs i → j → k measured independently (e.g. two `move`
-// goals, each with its own relative path integrator), covariance propagated through the composition.
-TripletMeasurement tripletFromLegs(const OdometryLeg& first, const OdometryLeg& second);
-
-// Eq. 20a: R = d^odo / λ. Throws InvalidArgument unless d ≥ 0 and λ > 0 (both finite).
-double landmarkRadiusFromOdometry(double odometry_distance_m, double lambda);
-
-// An odometry edge with the warping λ between its end nodes (the input of eq. 20b).
-struct ScaledEdge {
-  NodeId a = -1;
-  NodeId b = -1;
-  double odometry_distance_m = 0.0;
-  double lambda = 0.0;
-};
-
-// Eq. 20b (corrected, notes §5): R_ab = mean over the edges e incident to a or b, except {a, b} itself and
-// edges with λ_e < min_lambda, of R_e = d_e^odo / λ_e. Empty when no edge qualifies.
-std::optional<double> linkLandmarkRadius(const std::vector<ScaledEdge>& edges, NodeId a, NodeId b,
-                                         double min_lambda);
-
-// The pose relation a → b of a vision measurement with landmark radius R: Δx = λR(cos α, sin α) in a's
-// frame, Δθ = ψ; covariance σ_d = fraction·d along, d·σ_β across (both floored), σ_ψ² for the heading,
-// where d is reference_distance_m when positive and λR otherwise.
-PoseRelation visionRelation(const VisionMeasurement& m, double landmark_radius_m, const ReconstructionOptions& options,
-                            double reference_distance_m = -1.0);
-
-// Triplets from pose relations with independent errors: for every node j and every pair of relations
-// joining j to i and to k (i ≠ k, i < k), the triplet (i, j, k) with the covariance propagated through the
-// composition (numerical Jacobian). Pairs for which `skip(i, j, k)` is true are left out.
-std::vector<TripletMeasurement> tripletsFromRelations(const std::vector<PoseRelation>& relations,
-                                                      const std::function<bool(NodeId, NodeId, NodeId)>& skip = {});
 
 // Chains relations i → i+1 from `start`; relations[k] must go from k to k+1.
 std::vector<Pose2> chainRelations(const Pose2& start, const std::vector<PoseRelation>& relations);
