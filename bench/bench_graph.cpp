@@ -26,6 +26,7 @@
 
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/embedding_costs.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/synthetic_graph.h"

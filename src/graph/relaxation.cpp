@@ -3,6 +3,8 @@
 // problem minimises Q_p over x_u alone with Levenberg–Marquardt on the 2×2 normal equations, the
 // Jacobians coming from the same templated functors Ceres uses (autodiff with ceres::Jet); φ_u is then
 // set by the closed-form minimiser of Q_r over φ_u (notes §3).
+#include "view_graph_nav/graph/relaxation.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>

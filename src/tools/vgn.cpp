@@ -21,6 +21,7 @@
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/experiments/trajectory_reconstruction.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
 #include "view_graph_nav/motion/combined_homing.h"

@@ -10,6 +10,7 @@
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/synthetic_graph.h"
 
 namespace vgn {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/view_graph.h"
 
 namespace vgn {
