@@ -485,11 +485,7 @@ void parseReconstructionOptions(const YamlReader& r, ReconstructionOptions* opti
   e.landmark_radius_m = r.positiveDouble("landmark_radius_m", e.landmark_radius_m);
   e.max_link_distance_m = r.positiveDouble("max_link_distance_m", e.max_link_distance_m);
   if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &e.integrator);
-  try {
-    e.validate();
-  } catch (const InvalidArgument& ex) {
-    throw ConfigError(r.source() + ": " + ex.what());
-  }
+  rethrowAsConfigError(r.source(), [&] { e.validate(); });
 }
 
 }  // namespace vgn

@@ -369,12 +369,10 @@ HomingControllerOptions parseHomingControllerOptions(const YamlReader& r) {
   if (r.has("move")) parsePolarMoveOptions(r.child("move"), &h.move);
   if (r.has("avoidance")) parseObstacleAvoidanceOptions(r.child("avoidance"), &h.avoidance);
   if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &h.relative_integrator);
-  try {
+  rethrowAsConfigError(r.source(), [&] {
     o.warping.validate();
     h.validate();
-  } catch (const InvalidArgument& e) {
-    throw ConfigError(r.source() + ": " + e.what());
-  }
+  });
   return o;
 }
 

@@ -33,15 +33,11 @@ void requirePositiveFinite(double x, const char* where) {
   throw InvalidArgument("CameraOptions: " + field + ": expected " + expected + ", got " + got);
 }
 
-// Runs an options struct's own validate() and turns its InvalidArgument into a ConfigError that names
-// the file and the section.
+// Runs an options struct's own validate(); its InvalidArgument becomes a ConfigError that names the
+// file and the section.
 template <typename Options>
 void validateSection(const Options& options, const std::string& source, const std::string& section) {
-  try {
-    options.validate();
-  } catch (const InvalidArgument& e) {
-    throw ConfigError(source + ": " + section + ": " + e.what());
-  }
+  rethrowAsConfigError(source + ": " + section, [&] { options.validate(); });
 }
 
 }  // namespace

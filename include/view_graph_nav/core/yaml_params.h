@@ -11,7 +11,20 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "view_graph_nav/core/errors.h"
+
 namespace vgn {
+
+// Runs `check` (typically an options struct's validate() after parsing) and turns its InvalidArgument
+// into a ConfigError "CONTEXT: <message>", so a config file's error names the file (and section).
+template <typename Check>
+void rethrowAsConfigError(const std::string& context, Check&& check) {
+  try {
+    check();
+  } catch (const InvalidArgument& e) {
+    throw ConfigError(context + ": " + e.what());
+  }
+}
 
 class YamlReader {
  public:
