@@ -6,11 +6,12 @@
 #include <memory>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/exploration/mapper_client.h"
 #include "view_graph_nav/motion/wheel_odometry.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace vgn {
 
@@ -48,6 +49,38 @@ void ExplorationRunOptions::validate() const {
     throw InvalidArgument("ExplorationRunOptions: control_rate_hz and snapshot_rate_hz: expected at most "
                           "1 / simulation.step_s");
   }
+}
+
+ExplorationRunOptions loadExplorationRunOptions(const std::string& config_dir) {
+  ExplorationRunOptions o;
+  const std::string odometry_file = config_dir + "/odometry.yaml";
+  const YAML::Node odometry = loadYamlFile(odometry_file);
+  parseMotionModelKeys(YamlReader(odometry, odometry_file), &o.odometry);
+
+  const std::string homing_file = config_dir + "/homing.yaml";
+  YAML::Node homing = loadYamlFile(homing_file);
+  homing["motion_model"] = odometry;  // as the launch files load it
+  const HomingControllerOptions h = parseHomingControllerOptions(YamlReader(homing, homing_file));
+  o.homing = h.homing;
+  o.method = h.method;
+  o.warping = h.warping;
+  o.control_rate_hz = h.control_rate_hz;
+
+  const std::string explorer_file = config_dir + "/explorer.yaml";
+  const YAML::Node explorer = loadYamlFile(explorer_file);
+  const YamlReader top(explorer, explorer_file);
+  o.planner = parseExplorationOptions(top.child("planner"));
+  o.planner.relative_integrator = o.odometry;
+
+  // graph_mapper.yaml holds node keys (frames, rates) as well; its parser in the ROS layer checks them.
+  const std::string mapper_file = config_dir + "/graph_mapper.yaml";
+  const YamlReader m(loadYamlFile(mapper_file), mapper_file);
+  o.mapper.relaxation.move_threshold_m = m.positiveDouble("move_threshold_m", o.mapper.relaxation.move_threshold_m);
+  o.mapper.relaxation.total_move_threshold_m =
+      m.positiveDouble("total_move_threshold_m", o.mapper.relaxation.total_move_threshold_m);
+  o.mapper.relaxation.max_node_updates = m.positiveInt("max_node_updates", o.mapper.relaxation.max_node_updates);
+  o.mapper.batch.max_iterations = m.positiveInt("max_iterations", o.mapper.batch.max_iterations);
+  return o;
 }
 
 ExplorationRecord runExploration(const Arena& arena, const RobotDescription& robot, const Pose2& start,

@@ -8,7 +8,7 @@
 
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/validation.h"
-#include "view_graph_nav/experiments/trajectory_reconstruction.h"
+#include "view_graph_nav/graph/measurements.h"
 #include "view_graph_nav/exploration/open_angle.h"
 #include "view_graph_nav/motion/combined_homing.h"
 #include "view_graph_nav/vision/snapshot_ops.h"

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <string>
@@ -21,14 +22,26 @@
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/experiments/trajectory_reconstruction.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
-#include "view_graph_nav/ros/node_options.h"
+#include "view_graph_nav/motion/combined_homing.h"
+#include "view_graph_nav/motion/path_integrator.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/sim/robot_description.h"
-#include "view_graph_nav/vision/panorama_renderer.h"
+#include "view_graph_nav/sim/panorama_renderer.h"
 
 namespace {
+
+// The package's config folder beside this executable: <prefix>/lib/view_graph_nav/vgn →
+// <prefix>/share/view_graph_nav/config (the install space; the devel space links it to the source's
+// config/). Overridden by --config.
+std::string defaultConfigDir() {
+  std::error_code error;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (error) return "config";
+  return (exe.parent_path().parent_path().parent_path() / "share" / "view_graph_nav" / "config").string();
+}
 
 int checkArena(const std::string& path, double robot_radius) {
   const vgn::Arena arena = vgn::loadArena(path, robot_radius);
@@ -164,21 +177,26 @@ int optimize(const std::string& in, const std::string& method, const std::string
   return 0;
 }
 
+// The motion model of the odometry node's config (alpha1..alpha4, segment length and angle).
+vgn::PathIntegratorOptions integratorFromConfig(const std::string& config_dir) {
+  const std::string file = config_dir + "/odometry.yaml";
+  vgn::PathIntegratorOptions integrator;
+  vgn::parseMotionModelKeys(vgn::YamlReader(vgn::loadYamlFile(file), file), &integrator);
+  return integrator;
+}
+
 // Homing trial options from the shipped node configs, so that in-process trials behave like the nodes.
-vgn::HomingTrialOptions trialOptionsFromConfig(const std::string& config_dir, const std::string& robot_file) {
-  YAML::Node homing = vgn::loadYamlFile(config_dir + "/homing.yaml");
-  homing["robot_file"] = robot_file;
+vgn::HomingTrialOptions trialOptionsFromConfig(const std::string& config_dir) {
+  const std::string file = config_dir + "/homing.yaml";
+  YAML::Node homing = vgn::loadYamlFile(file);
   homing["motion_model"] = vgn::loadYamlFile(config_dir + "/odometry.yaml");
-  const vgn::HomingNodeOptions h = vgn::parseHomingNodeOptions(homing, config_dir + "/homing.yaml");
-  YAML::Node odometry = vgn::loadYamlFile(config_dir + "/odometry.yaml");
-  odometry["robot_file"] = robot_file;
-  const vgn::OdometryOptions o = vgn::parseOdometryOptions(odometry, config_dir + "/odometry.yaml");
+  const vgn::HomingControllerOptions h = vgn::parseHomingControllerOptions(vgn::YamlReader(homing, file));
   vgn::HomingTrialOptions trial;
   trial.homing = h.homing;
   trial.method = h.method;
   trial.warping = h.warping;
   trial.control_rate_hz = h.control_rate_hz;
-  trial.odometry = o.integrator;
+  trial.odometry = integratorFromConfig(config_dir);
   return trial;
 }
 
@@ -188,7 +206,7 @@ int catchment(const std::string& arena_file, const std::string& robot_file, cons
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
   vgn::CatchmentOptions options;
-  options.trial = trialOptionsFromConfig(config_dir, robot_file);
+  options.trial = trialOptionsFromConfig(config_dir);
   options.grid_spacing_m = spacing;
   options.grid_radius_m = radius;
   std::vector<vgn::Pose2> targets;
@@ -224,25 +242,9 @@ int explore(const std::string& arena_file, const std::string& robot_file, const 
             std::uint64_t seed, int max_nodes, double max_time_s, const std::string& out_folder) {
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
-  const vgn::HomingTrialOptions trial = trialOptionsFromConfig(config_dir, robot_file);
-  vgn::ExplorationRunOptions options;
-  const std::string explorer_file = config_dir + "/explorer.yaml";
-  const YAML::Node explorer = vgn::loadYamlFile(explorer_file);
-  options.planner = vgn::parseExplorationOptions(vgn::YamlReader(explorer["planner"], explorer_file, "planner."));
-  options.planner.relative_integrator = trial.odometry;
+  vgn::ExplorationRunOptions options = vgn::loadExplorationRunOptions(config_dir);
   if (max_nodes >= 0) options.planner.max_nodes = max_nodes;
   if (max_time_s >= 0.0) options.planner.max_time_s = max_time_s;
-  options.homing = trial.homing;
-  options.method = trial.method;
-  options.warping = trial.warping;
-  options.odometry = trial.odometry;
-  options.control_rate_hz = trial.control_rate_hz;
-  const std::string mapper_file = config_dir + "/graph_mapper.yaml";
-  const vgn::GraphMapperNodeOptions m = vgn::parseGraphMapperNodeOptions(vgn::loadYamlFile(mapper_file), mapper_file);
-  options.mapper.relaxation.move_threshold_m = m.move_threshold_m;
-  options.mapper.relaxation.total_move_threshold_m = m.total_move_threshold_m;
-  options.mapper.relaxation.max_node_updates = m.max_node_updates;
-  options.mapper.batch.max_iterations = m.max_iterations;
   const vgn::ExplorationRecord record = vgn::runExploration(arena, robot, arena.start, options, seed);
   const vgn::ExplorationSummary s = vgn::summarizeExploration(record, robot.drive.body_radius_m);
   vgn::writeExplorationResults(record, s, out_folder);
@@ -264,10 +266,8 @@ int reconstruct(const std::string& arena_file, const std::string& robot_file, co
                 std::uint64_t first_seed, int seeds, bool per_relation_sigma, const std::string& out_folder) {
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
-  YAML::Node odometry = vgn::loadYamlFile(config_dir + "/odometry.yaml");
-  odometry["robot_file"] = robot_file;
   vgn::ReconstructionOptions options;
-  options.integrator = vgn::parseOdometryOptions(odometry, config_dir + "/odometry.yaml").integrator;
+  options.integrator = integratorFromConfig(config_dir);
   options.vision_sigma_from_mean_distance = !per_relation_sigma;
   vgn::makeDirectories(out_folder);
   std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
@@ -363,19 +363,20 @@ int main(int argc, char** argv) {
   opt->add_option("--ground-truth", truth_file, "pose graph with the true poses (errors after rigid alignment)");
   opt->add_option("--max-sweeps", max_sweeps, "triplet-relax: maximum number of sweeps over all nodes");
 
-  std::string config_dir = std::string(VGN_SOURCE_DIR) + "/config";
+  std::string config_dir = defaultConfigDir();
   std::vector<double> place;
   int places = 10;
   double grid_spacing = 0.10;
   double grid_radius = 0.80;
   std::string catchment_out = "vgn_catchment";
-  std::string catchment_robot = config_dir + "/robot.yaml";
-  std::string catchment_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  std::string catchment_robot;  // default: CONFIG/robot.yaml
+  std::string catchment_arena;  // default: CONFIG/arenas/cluttered_300x300.yaml
   std::uint64_t catchment_seed = 1;
   auto* catch_cmd = app.add_subcommand("catchment", "catchment area, homing range, region of uncertainty (eqs 2, 5-7)");
-  catch_cmd->add_option("--arena", catchment_arena, "arena YAML file");
-  catch_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
-  catch_cmd->add_option("--config", config_dir, "folder with homing.yaml and odometry.yaml");
+  catch_cmd->add_option("--arena", catchment_arena, "arena YAML file (default: CONFIG/arenas/cluttered_300x300.yaml)");
+  catch_cmd->add_option("--robot", catchment_robot, "robot description YAML file (default: CONFIG/robot.yaml)");
+  catch_cmd->add_option("--config", config_dir, "CONFIG: folder with homing.yaml and odometry.yaml")
+      ->capture_default_str();
   catch_cmd->add_option("--place", place, "x_m y_m theta_deg of the snapshot (default: --places random ones)")
       ->expected(3);
   catch_cmd->add_option("--places", places, "number of random snapshot places");
@@ -384,14 +385,14 @@ int main(int argc, char** argv) {
   catch_cmd->add_option("--grid-radius", grid_radius, "start grid radius in metres");
   catch_cmd->add_option("--out", catchment_out, "result folder");
 
-  std::string reconstruct_arena = config_dir + "/arenas/toyhouses_140x120.yaml";
+  std::string reconstruct_arena;  // default: CONFIG/arenas/toyhouses_140x120.yaml
   std::string reconstruct_out = "vgn_reconstruct";
   std::uint64_t reconstruct_seed = 1;
   int reconstruct_seeds = 1;
   auto* rec_cmd = app.add_subcommand("reconstruct", "trajectory reconstruction of section 5.1 (four conditions)");
-  rec_cmd->add_option("--arena", reconstruct_arena, "arena YAML file");
-  rec_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
-  rec_cmd->add_option("--config", config_dir, "folder with odometry.yaml");
+  rec_cmd->add_option("--arena", reconstruct_arena, "arena YAML file (default: CONFIG/arenas/toyhouses_140x120.yaml)");
+  rec_cmd->add_option("--robot", catchment_robot, "robot description YAML file (default: CONFIG/robot.yaml)");
+  rec_cmd->add_option("--config", config_dir, "CONFIG: folder with odometry.yaml")->capture_default_str();
   rec_cmd->add_option("--seed", reconstruct_seed, "first seed");
   rec_cmd->add_option("--seeds", reconstruct_seeds, "number of seeds (seed, seed + 1, ...)");
   rec_cmd->add_option("--out", reconstruct_out, "result folder");
@@ -399,21 +400,27 @@ int main(int argc, char** argv) {
   rec_cmd->add_flag("--per-relation-sigma", per_relation_sigma,
                     "vision relations' distance sigma from each one's own measured distance, not the mean");
 
-  std::string explore_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  std::string explore_arena;  // default: CONFIG/arenas/cluttered_300x300.yaml
   std::string explore_out = "vgn_explore";
   std::uint64_t explore_seed = 1;
   int explore_max_nodes = -1;
   double explore_max_time = -1.0;
   auto* explore_cmd = app.add_subcommand("explore", "autonomous exploration of section 4 (Figs 8, 9, 10a)");
-  explore_cmd->add_option("--arena", explore_arena, "arena YAML file");
-  explore_cmd->add_option("--robot", catchment_robot, "robot description YAML file");
-  explore_cmd->add_option("--config", config_dir, "folder with explorer.yaml, homing.yaml, odometry.yaml, graph_mapper.yaml");
+  explore_cmd->add_option("--arena", explore_arena, "arena YAML file (default: CONFIG/arenas/cluttered_300x300.yaml)");
+  explore_cmd->add_option("--robot", catchment_robot, "robot description YAML file (default: CONFIG/robot.yaml)");
+  explore_cmd->add_option("--config", config_dir,
+                          "CONFIG: folder with explorer.yaml, homing.yaml, odometry.yaml, graph_mapper.yaml")
+      ->capture_default_str();
   explore_cmd->add_option("--seed", explore_seed, "seed of the run");
   explore_cmd->add_option("--max-nodes", explore_max_nodes, "node budget (0 = none; default: explorer.yaml)");
   explore_cmd->add_option("--max-time-s", explore_max_time, "sim-time budget in s (0 = none; default: explorer.yaml)");
   explore_cmd->add_option("--out", explore_out, "result folder");
 
   CLI11_PARSE(app, argc, argv);
+  if (catchment_robot.empty()) catchment_robot = config_dir + "/robot.yaml";
+  if (catchment_arena.empty()) catchment_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  if (reconstruct_arena.empty()) reconstruct_arena = config_dir + "/arenas/toyhouses_140x120.yaml";
+  if (explore_arena.empty()) explore_arena = config_dir + "/arenas/cluttered_300x300.yaml";
   try {
     if (*check) return checkArena(arena_path, robot_radius);
     if (*generate) return generateArena(gen, seed, out);

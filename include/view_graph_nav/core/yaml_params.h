@@ -4,13 +4,27 @@
 // checked by plain unit tests.
 #pragma once
 
+#include <cstdint>
 #include <set>
 #include <string>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
 
+#include "view_graph_nav/core/errors.h"
+
 namespace vgn {
+
+// Runs `check` (typically an options struct's validate() after parsing) and turns its InvalidArgument
+// into a ConfigError "CONTEXT: <message>", so a config file's error names the file (and section).
+template <typename Check>
+void rethrowAsConfigError(const std::string& context, Check&& check) {
+  try {
+    check();
+  } catch (const InvalidArgument& e) {
+    throw ConfigError(context + ": " + e.what());
+  }
+}
 
 class YamlReader {
  public:
@@ -28,6 +42,8 @@ class YamlReader {
   int optionalInt(const std::string& key, int fallback) const;
   int positiveInt(const std::string& key, int fallback) const;
   bool optionalBool(const std::string& key, bool fallback) const;
+  // A random seed: an integer >= 0.
+  std::uint64_t seed(const std::string& key, std::uint64_t fallback) const;
   std::string requiredString(const std::string& key) const;
   std::string optionalString(const std::string& key, const std::string& fallback) const;
   std::vector<double> doubleList(const std::string& key, std::size_t expected_size) const;  // required

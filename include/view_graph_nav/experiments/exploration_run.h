@@ -22,7 +22,7 @@
 #include "view_graph_nav/motion/path_integrator.h"
 #include "view_graph_nav/motion/polar_move.h"
 #include "view_graph_nav/sim/arena.h"
-#include "view_graph_nav/sim/robot_description.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/sim/simulation.h"
 #include "view_graph_nav/vision/warping.h"
 
@@ -46,6 +46,12 @@ struct ExplorationRunOptions {
   // Throws InvalidArgument naming the first offending field.
   void validate() const;
 };
+
+// The run's options from a config folder of the shipped node configs, so that the in-process run
+// behaves like the nodes: explorer.yaml (section `planner`), homing.yaml (the homing controller and its
+// move), odometry.yaml (the odometry node's and the planner's relative integrator) and graph_mapper.yaml
+// (relaxation and batch settings). Throws ConfigError naming the file and the key.
+ExplorationRunOptions loadExplorationRunOptions(const std::string& config_dir);
 
 // One exploration run: what the robot estimated, and the truth for the evaluation.
 struct ExplorationRecord {
