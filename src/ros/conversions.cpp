@@ -1,6 +1,9 @@
 #include "view_graph_nav/ros/conversions.h"
 
 #include <cmath>
+#include <string>
+
+#include "view_graph_nav/core/errors.h"
 
 namespace vgn {
 
@@ -42,6 +45,30 @@ bool fromPose2DMsg(const geometry_msgs::Pose2D& msg, Pose2* pose) {
   return true;
 }
 
+geometry_msgs::Pose2D toPose2DMsg(const Pose2& pose) {
+  geometry_msgs::Pose2D m;
+  m.x = pose.x;
+  m.y = pose.y;
+  m.theta = pose.theta;
+  return m;
+}
+
+boost::array<double, 9> toArray9(const Eigen::Matrix3d& m) {
+  boost::array<double, 9> a{};
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) a[static_cast<std::size_t>(3 * r + c)] = m(r, c);
+  }
+  return a;
+}
+
+Eigen::Matrix3d fromArray9(const boost::array<double, 9>& a) {
+  Eigen::Matrix3d m;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) m(r, c) = a[static_cast<std::size_t>(3 * r + c)];
+  }
+  return m;
+}
+
 Covariance6 toCovariance6(const Eigen::Matrix3d& covariance) {
   Covariance6 out{};
   const int index[3] = {0, 1, 5};
@@ -71,6 +98,29 @@ Snapshot fromSnapshotMsg(const view_graph_nav::Snapshot& msg) {
   Snapshot s;
   s.values.assign(msg.intensities.begin(), msg.intensities.end());
   return s;
+}
+
+ViewGraph fromViewGraphMsg(const view_graph_nav::ViewGraph& msg, EdgeMeasurementCounts* measurements) {
+  ViewGraph graph;
+  for (std::size_t i = 0; i < msg.nodes.size(); ++i) {
+    const auto& n = msg.nodes[i];
+    if (n.id != static_cast<int>(i)) {
+      throw InvalidArgument("view graph message: node " + std::to_string(i) + " has id " + std::to_string(n.id));
+    }
+    Pose2 pose;
+    if (!fromPose2DMsg(n.pose, &pose)) throw InvalidArgument("view graph message: node " + std::to_string(i) + " pose");
+    Snapshot snapshot;
+    snapshot.values.assign(n.snapshot.begin(), n.snapshot.end());
+    graph.addNode(snapshot, pose);
+    for (double bearing : n.dead_end_bearings) graph.addDeadEnd(n.id, bearing);
+  }
+  if (measurements) measurements->clear();
+  for (const auto& e : msg.edges) {
+    graph.setEdge(e.a, e.b, e.kind == view_graph_nav::ViewGraphEdge::NON_TRAVERSABLE ? EdgeKind::kNonTraversable
+                                                                                     : EdgeKind::kTraversable);
+    if (measurements) (*measurements)[{std::min(e.a, e.b), std::max(e.a, e.b)}] = e.measurements;
+  }
+  return graph;
 }
 
 }  // namespace vgn

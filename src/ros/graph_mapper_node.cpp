@@ -13,14 +13,6 @@ namespace vgn {
 
 namespace {
 
-Eigen::Matrix3d matrix3(const boost::array<double, 9>& a) {
-  Eigen::Matrix3d m;
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) m(r, c) = a[static_cast<std::size_t>(3 * r + c)];
-  }
-  return m;
-}
-
 GraphMapperOptions mapperOptions(const GraphMapperNodeOptions& o) {
   GraphMapperOptions m;
   m.relaxation.move_threshold_m = o.move_threshold_m;
@@ -67,6 +59,7 @@ GraphMapperNode::GraphMapperNode(const GraphMapperNodeOptions& options, ros::Nod
   services_.push_back(nh.advertiseService("save_graph", &GraphMapperNode::onSave, this));
   services_.push_back(nh.advertiseService("load_graph", &GraphMapperNode::onLoad, this));
   services_.push_back(nh.advertiseService("optimize", &GraphMapperNode::onOptimize, this));
+  services_.push_back(nh.advertiseService("recalibrate", &GraphMapperNode::onRecalibrate, this));
   tf_timer_ = nh.createTimer(ros::Duration(1.0 / options_.tf_rate_hz), &GraphMapperNode::onTfTimer, this);
   publishGraph(true);
   ROS_INFO("graph_mapper: ready (map frame '%s', odom frame '%s')", options_.map_frame.c_str(),
@@ -79,7 +72,7 @@ bool GraphMapperNode::onAddNode(view_graph_nav::AddNode::Request& req, view_grap
   answer(res, "add_node", [&] {
     Pose2 pose;
     if (!fromPose2DMsg(req.odometry_pose, &pose)) throw InvalidArgument("odometry_pose has a non-finite value");
-    res.id = mapper_.addNode(fromSnapshotMsg(req.snapshot), pose, matrix3(req.odometry_covariance));
+    res.id = mapper_.addNode(fromSnapshotMsg(req.snapshot), pose, fromArray9(req.odometry_covariance));
     res.message = "node " + std::to_string(res.id);
   });
   if (res.success) publishGraph(false);
@@ -97,7 +90,7 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
       r.from = m.from;
       r.to = m.to;
       if (!fromPose2DMsg(m.delta, &r.delta)) throw InvalidArgument("pose relation: delta has a non-finite value");
-      r.covariance = matrix3(m.covariance);
+      r.covariance = fromArray9(m.covariance);
       report = mapper_.addPoseRelation(r);
     } else if (req.type == view_graph_nav::AddRelation::Request::TRIPLET) {
       const auto& m = req.triplet;
@@ -157,6 +150,7 @@ bool GraphMapperNode::onMarkEdge(view_graph_nav::MarkEdge::Request& req, view_gr
 bool GraphMapperNode::onGetGraph(view_graph_nav::GetGraph::Request&, view_graph_nav::GetGraph::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   res.graph = graphMessage();
+  res.map_from_odom = toPose2DMsg(mapper_.mapFromOdom());
   res.success = true;
   res.message = std::to_string(res.graph.nodes.size()) + " nodes, " + std::to_string(res.graph.edges.size()) + " edges";
   return true;
@@ -167,7 +161,7 @@ bool GraphMapperNode::onLocalize(view_graph_nav::Localize::Request& req, view_gr
   return answer(res, "localize", [&] {
     Pose2 pose;
     if (!fromPose2DMsg(req.pose, &pose)) throw InvalidArgument("pose has a non-finite value");
-    const auto ranked = mapper_.localize(fromSnapshotMsg(req.snapshot), pose, matrix3(req.covariance),
+    const auto ranked = mapper_.localize(fromSnapshotMsg(req.snapshot), pose, fromArray9(req.covariance),
                                          req.mahalanobis2, req.radius_m);
     for (const auto& c : ranked) {
       res.node_ids.push_back(c.node);
@@ -206,6 +200,17 @@ bool GraphMapperNode::onOptimize(view_graph_nav::Optimize::Request& req, view_gr
   });
   if (res.success) publishGraph(false);
   return true;
+}
+
+bool GraphMapperNode::onRecalibrate(view_graph_nav::Recalibrate::Request& req,
+                                    view_graph_nav::Recalibrate::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return answer(res, "recalibrate", [&] {
+    Pose2 pose;
+    if (!fromPose2DMsg(req.odometry_pose, &pose)) throw InvalidArgument("odometry_pose has a non-finite value");
+    mapper_.recalibrate(req.node_id, pose, req.heading_offset_rad);
+    res.message = "recalibrated at node " + std::to_string(req.node_id);
+  });
 }
 
 void GraphMapperNode::onTfTimer(const ros::TimerEvent&) {

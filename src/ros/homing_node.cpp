@@ -12,26 +12,6 @@
 
 namespace vgn {
 
-namespace {
-
-geometry_msgs::Pose2D toPose2D(const Pose2& p) {
-  geometry_msgs::Pose2D m;
-  m.x = p.x;
-  m.y = p.y;
-  m.theta = p.theta;
-  return m;
-}
-
-boost::array<double, 9> toArray9(const Eigen::Matrix3d& c) {
-  boost::array<double, 9> a{};
-  for (int r = 0; r < 3; ++r) {
-    for (int k = 0; k < 3; ++k) a[static_cast<std::size_t>(3 * r + k)] = c(r, k);
-  }
-  return a;
-}
-
-}  // namespace
-
 HomingNode::HomingNode(const HomingNodeOptions& options, ros::NodeHandle nh)
     : options_(options),
       move_relative_(options.homing.relative_integrator),
@@ -227,7 +207,7 @@ void HomingNode::finishMove(bool success, bool obstacle, const std::string& mess
   r.success = success;
   r.obstacle = obstacle;
   r.message = message;
-  r.pose_change = toPose2D(move_relative_.pose());
+  r.pose_change = toPose2DMsg(move_relative_.pose());
   r.pose_change_covariance = toArray9(move_relative_.covariance());
   if (move_server_.isPreemptRequested()) {
     move_server_.setPreempted(r, message);
@@ -252,7 +232,7 @@ void HomingNode::onControl(const ros::TimerEvent&) {
         r.reason = toString(s.reason);
         r.iterations = s.iterations;
         r.heading_offset_rad = s.heading_offset_rad;
-        r.pose_change = toPose2D(s.pose_change);
+        r.pose_change = toPose2DMsg(s.pose_change);
         r.pose_change_covariance = toArray9(s.pose_change_covariance);
         if (r.success) {
           home_server_.setSucceeded(r, s.message);

@@ -1,7 +1,11 @@
 // Conversions between core types and ROS messages.
 #pragma once
 
+#include <map>
+#include <utility>
+
 #include <Eigen/Core>
+#include <boost/array.hpp>
 #include <geometry_msgs/Pose.h>
 #include <geometry_msgs/Pose2D.h>
 #include <geometry_msgs/PoseWithCovariance.h>
@@ -9,7 +13,9 @@
 #include <nav_msgs/Odometry.h>
 
 #include "view_graph_nav/core/geometry.h"
-#include "view_graph_nav/Snapshot.h"  // generated message
+#include "view_graph_nav/Snapshot.h"   // generated messages
+#include "view_graph_nav/ViewGraph.h"
+#include "view_graph_nav/graph/view_graph.h"
 #include "view_graph_nav/vision/snapshot.h"
 
 namespace vgn {
@@ -26,6 +32,11 @@ geometry_msgs::Transform toTransformMsg(const Pose2& pose);
 // un-normalisable quaternion.
 bool fromPoseMsg(const geometry_msgs::Pose& msg, Pose2* pose);
 bool fromPose2DMsg(const geometry_msgs::Pose2D& msg, Pose2* pose);
+geometry_msgs::Pose2D toPose2DMsg(const Pose2& pose);
+
+// Row-major 3×3 arrays of the project's services and actions.
+boost::array<double, 9> toArray9(const Eigen::Matrix3d& m);
+Eigen::Matrix3d fromArray9(const boost::array<double, 9>& a);
 
 // (x, y, yaw) covariance into a row-major 6×6 ROS covariance (x, y, z, roll, pitch, yaw); the
 // unestimated axes get kUnestimatedVariance.
@@ -34,5 +45,12 @@ Eigen::Matrix3d fromCovariance6(const Covariance6& covariance);
 
 view_graph_nav::Snapshot toSnapshotMsg(const Snapshot& snapshot);
 Snapshot fromSnapshotMsg(const view_graph_nav::Snapshot& msg);
+
+// The core graph of a ViewGraph message: nodes (ids 0, 1, … in order, pose, snapshot, dead ends) and
+// edges by kind. The message carries no measurements, only their number per edge, returned in
+// *measurements keyed by (a, b), a < b, when given. Throws InvalidArgument on ids out of order or any
+// value the core graph refuses.
+using EdgeMeasurementCounts = std::map<std::pair<NodeId, NodeId>, int>;
+ViewGraph fromViewGraphMsg(const view_graph_nav::ViewGraph& msg, EdgeMeasurementCounts* measurements = nullptr);
 
 }  // namespace vgn

@@ -14,6 +14,7 @@
 #include "view_graph_nav/Localize.h"
 #include "view_graph_nav/MarkEdge.h"
 #include "view_graph_nav/Optimize.h"
+#include "view_graph_nav/Recalibrate.h"
 #include "view_graph_nav/ViewGraph.h"
 #include "view_graph_nav/graph/graph_mapper.h"
 #include "view_graph_nav/ros/node_options.h"
@@ -36,6 +37,7 @@ class GraphMapperNode {
   bool onSave(view_graph_nav::GraphFile::Request& req, view_graph_nav::GraphFile::Response& res);
   bool onLoad(view_graph_nav::GraphFile::Request& req, view_graph_nav::GraphFile::Response& res);
   bool onOptimize(view_graph_nav::Optimize::Request& req, view_graph_nav::Optimize::Response& res);
+  bool onRecalibrate(view_graph_nav::Recalibrate::Request& req, view_graph_nav::Recalibrate::Response& res);
   void onTfTimer(const ros::TimerEvent& event);
   // Publishes view_graph, view_graph_markers and node_poses; `reloaded` clears old markers first.
   void publishGraph(bool reloaded);
