@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "view_graph_nav/core/errors.h"
+
 namespace vgn {
 namespace {
 
@@ -87,6 +89,22 @@ TEST(Rotation, IsOrthonormalCounterClockwise) {
   EXPECT_NEAR(v.x(), 0.0, kTol);
   EXPECT_NEAR(v.y(), 1.0, kTol);  // REP-103: counter-clockwise positive
   EXPECT_NEAR((r * r.transpose() - Eigen::Matrix2d::Identity()).norm(), 0.0, kTol);
+}
+
+TEST(DiscUnionArea, OneDiscTwoOverlappingAndNone) {
+  EXPECT_EQ(discUnionArea_m2({}, 0.25, 0.01), 0.0);
+  const double disc = kPi * 0.25 * 0.25;
+  EXPECT_NEAR(discUnionArea_m2({{0.3, -0.2}}, 0.25, 0.005), disc, 0.01 * disc);
+  // Two discs one radius apart: 2πr² minus the lens r²(2π/3 − √3/2); the repeated centre adds nothing.
+  const double r = 0.25;
+  const double expected = r * r * (4.0 * kPi / 3.0 + std::sqrt(3.0) / 2.0);
+  EXPECT_NEAR(discUnionArea_m2({{0.0, 0.0}, {r, 0.0}, {0.0, 0.0}}, r, 0.005), expected, 0.01 * expected);
+}
+
+TEST(DiscUnionArea, RefusesInvalidSizes) {
+  EXPECT_THROW(discUnionArea_m2({{0.0, 0.0}}, 0.25, 0.0), InvalidArgument);
+  EXPECT_THROW(discUnionArea_m2({{0.0, 0.0}}, -1.0, 0.01), InvalidArgument);
+  EXPECT_THROW(discUnionArea_m2({{std::nan(""), 0.0}}, 0.25, 0.01), InvalidArgument);
 }
 
 }  // namespace

@@ -2,6 +2,8 @@
 // REP-103: x forward, y left, angles counter-clockwise positive, metres and radians.
 #pragma once
 
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace vgn {
@@ -48,5 +50,10 @@ struct PolarMotion {
 // Eq. 3 with the printed typo corrected (the heading adds the turn once, not φ_t twice):
 //   x' = x + d cos(θ + turn), y' = y + d sin(θ + turn), θ' = θ + turn.
 Pose2 applyMotion(const Pose2& pose, const PolarMotion& motion);
+
+// Area of the union of the discs of radius `radius_m` around `centres`, on a grid of `cell_m` cells
+// (a cell counts when its centre lies in a disc; error O(cell_m · perimeter)). 0 without centres.
+// Throws InvalidArgument unless 0 < cell_m and 0 < radius_m.
+double discUnionArea_m2(const std::vector<Eigen::Vector2d>& centres, double radius_m, double cell_m);
 
 }  // namespace vgn
