@@ -25,8 +25,9 @@ add_message_files(FILES
   HeadingMeasurement.msg IrReadings.msg PoseRelation.msg Snapshot.msg TripletMeasurement.msg ViewGraph.msg
   ViewGraphEdge.msg ViewGraphNode.msg WheelEncoders.msg)
 add_service_files(FILES
-  AddNode.srv AddRelation.srv GetGraph.srv GraphFile.srv Localize.srv MarkEdge.srv Optimize.srv SetPose.srv)
-add_action_files(FILES Home.action Move.action)
+  AddNode.srv AddRelation.srv GetGraph.srv GraphFile.srv Localize.srv MarkEdge.srv Optimize.srv Recalibrate.srv
+  SetPose.srv)
+add_action_files(FILES Explore.action Home.action Move.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
 catkin_package(
@@ -86,19 +87,24 @@ target_compile_options(view_graph_nav_core PRIVATE ${VGN_WARNINGS})
 add_library(view_graph_nav_ros
   src/ros/arena_sim_node.cpp
   src/ros/conversions.cpp
+  src/ros/exploration_client_node.cpp
+  src/ros/explorer_node.cpp
   src/ros/graph_mapper_node.cpp
   src/ros/homing_node.cpp
   src/ros/odometry_node.cpp
   src/ros/panorama_renderer_node.cpp
   src/ros/param_loader.cpp
   src/ros/reconstruction_driver_node.cpp
+  src/ros/ros_mapper_client.cpp
   src/ros/spiral_demo_node.cpp)
 target_include_directories(view_graph_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_core ${catkin_LIBRARIES})
 target_compile_options(view_graph_nav_ros PRIVATE ${VGN_WARNINGS})
 add_dependencies(view_graph_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
-set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper homing reconstruction_driver)
+set(VGN_NODES
+  arena_sim panorama_renderer odometry spiral_demo graph_mapper homing reconstruction_driver explorer
+  exploration_client)
 foreach(node ${VGN_NODES})
   add_executable(${node} src/nodes/${node}_node.cpp)
   target_link_libraries(${node} view_graph_nav_ros)
@@ -174,6 +180,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/integration/homing.test DEPENDENCIES arena_sim panorama_renderer odometry homing)
   add_rostest(test/integration/reconstruction.test
     DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper reconstruction_driver)
+  add_rostest(test/integration/exploration.test
+    DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper explorer)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

@@ -233,3 +233,67 @@ ReconstructionDriverOptions parseReconstructionDriverOptions(const YAML::Node& n
 }
 
 }  // namespace vgn
+
+namespace vgn {
+
+ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"planner", "motion_model", "seed", "settle_s", "move_timeout_s", "home_timeout_s",
+                                   "snapshot_timeout_s", "service_wait_s", "state_rate_hz", "coverage_radius_m",
+                                   "coverage_cell_m", "map_frame", "add_node_service", "add_relation_service",
+                                   "mark_edge_service", "get_graph_service", "localize_service",
+                                   "recalibrate_service"}));
+  ExplorerNodeOptions o;
+  if (r.has("planner")) o.planner = parseExplorationOptions(r.child("planner"));
+  if (r.has("motion_model")) parseMotionModel(r.child("motion_model"), &o.planner.relative_integrator);
+  o.seed = parseSeed(r, o.seed);
+  o.settle_s = r.nonNegativeDouble("settle_s", o.settle_s);
+  o.move_timeout_s = r.positiveDouble("move_timeout_s", o.move_timeout_s);
+  o.home_timeout_s = r.positiveDouble("home_timeout_s", o.home_timeout_s);
+  o.snapshot_timeout_s = r.positiveDouble("snapshot_timeout_s", o.snapshot_timeout_s);
+  o.service_wait_s = r.positiveDouble("service_wait_s", o.service_wait_s);
+  o.state_rate_hz = r.positiveDouble("state_rate_hz", o.state_rate_hz);
+  o.coverage_radius_m = r.positiveDouble("coverage_radius_m", o.coverage_radius_m);
+  o.coverage_cell_m = r.positiveDouble("coverage_cell_m", o.coverage_cell_m);
+  o.map_frame = r.optionalString("map_frame", o.map_frame);
+  o.add_node_service = r.optionalString("add_node_service", o.add_node_service);
+  o.add_relation_service = r.optionalString("add_relation_service", o.add_relation_service);
+  o.mark_edge_service = r.optionalString("mark_edge_service", o.mark_edge_service);
+  o.get_graph_service = r.optionalString("get_graph_service", o.get_graph_service);
+  o.localize_service = r.optionalString("localize_service", o.localize_service);
+  o.recalibrate_service = r.optionalString("recalibrate_service", o.recalibrate_service);
+  if (o.coverage_cell_m > o.coverage_radius_m) {
+    r.fail("coverage_cell_m", "at most coverage_radius_m (" + std::to_string(o.coverage_radius_m) + ")",
+           std::to_string(o.coverage_cell_m));
+  }
+  try {
+    o.planner.validate();
+  } catch (const InvalidArgument& e) {
+    throw ConfigError(source + ": planner." + e.what());
+  }
+  return o;
+}
+
+ExplorationClientOptions parseExplorationClientOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withIgnored({"arena_file", "robot_file", "output_dir", "max_nodes", "max_time_s", "seed",
+                                   "sim_time_limit_s", "trajectory_sample_s", "server_wait_s", "save_graph_service",
+                                   "map_frame", "odom_frame"}));
+  ExplorationClientOptions o;
+  o.arena_file = r.requiredString("arena_file");
+  o.robot_file = r.requiredString("robot_file");
+  o.output_dir = r.requiredString("output_dir");
+  o.max_nodes = r.optionalInt("max_nodes", o.max_nodes);
+  if (o.max_nodes < 0) r.fail("max_nodes", "an integer >= 0 (0 = no budget)", std::to_string(o.max_nodes));
+  o.max_time_s = r.nonNegativeDouble("max_time_s", o.max_time_s);
+  o.seed = parseSeed(r, o.seed);
+  o.sim_time_limit_s = r.positiveDouble("sim_time_limit_s", o.sim_time_limit_s);
+  o.trajectory_sample_s = r.positiveDouble("trajectory_sample_s", o.trajectory_sample_s);
+  o.server_wait_s = r.positiveDouble("server_wait_s", o.server_wait_s);
+  o.save_graph_service = r.optionalString("save_graph_service", o.save_graph_service);
+  o.map_frame = r.optionalString("map_frame", o.map_frame);
+  o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
+  return o;
+}
+
+}  // namespace vgn

@@ -73,6 +73,12 @@ TEST(ConfigurationFiles, EveryShippedYamlLoads) {
       n["arena_file"] = kConfig + "/arenas/toyhouses_140x120.yaml";
       n["motion_model"] = loadYamlFile(kConfig + "/odometry.yaml");  // as the launch file loads it
       EXPECT_NO_THROW(parseReconstructionDriverOptions(n, path));
+    } else if (name == "explorer.yaml") {
+      YAML::Node n = loadYamlFile(path);
+      n["motion_model"] = loadYamlFile(kConfig + "/odometry.yaml");  // as the launch file loads it
+      EXPECT_NO_THROW(parseExplorerNodeOptions(n, path));
+    } else if (name == "exploration_client.yaml") {
+      EXPECT_NO_THROW(parseExplorationClientOptions(withLaunchKeys(path), path));
     } else if (name == "graph_mapper.yaml") {
       EXPECT_NO_THROW(parseGraphMapperNodeOptions(loadYamlFile(path), path));
     } else {
@@ -152,6 +158,25 @@ TEST(NodeOptions, SpiralRadiiMustBeOrdered) {
   n["start_radius_m"] = 0.5;
   n["max_radius_m"] = 0.4;
   EXPECT_NE(errorOf([&] { parseSpiralDemoOptions(n, "demo"); }).find("demo: max_radius_m: expected a radius larger"),
+            std::string::npos);
+}
+
+TEST(NodeOptions, ExplorerRefusesInvalidValuesNamingTheKey) {
+  YAML::Node n = loadYamlFile(kConfig + "/explorer.yaml");
+  EXPECT_NO_THROW(parseExplorerNodeOptions(n, "explorer"));
+  n["settle_s"] = -0.1;
+  EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("explorer: settle_s: expected a number >= 0"),
+            std::string::npos);
+  n = loadYamlFile(kConfig + "/explorer.yaml");
+  n["planner"]["min_node_distance_m"] = 0.5;  // above d_max
+  EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("min_node_distance_m"), std::string::npos);
+  n = loadYamlFile(kConfig + "/explorer.yaml");
+  n["motion_model"] = YAML::Load("{alpha1: -1.0}");
+  EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("alpha1: expected a number >= 0"),
+            std::string::npos);
+  YAML::Node c = withLaunchKeys(kConfig + "/exploration_client.yaml");
+  c["max_nodes"] = -3;
+  EXPECT_NE(errorOf([&] { parseExplorationClientOptions(c, "client"); }).find("client: max_nodes: expected an integer >= 0"),
             std::string::npos);
 }
 

@@ -130,3 +130,52 @@ struct ReconstructionDriverOptions {
 ReconstructionDriverOptions parseReconstructionDriverOptions(const YAML::Node& node, const std::string& source);
 
 }  // namespace vgn
+
+#include "view_graph_nav/exploration/exploration_planner.h"
+
+namespace vgn {
+
+struct ExplorerNodeOptions {
+  ExplorationOptions planner;        // planner.relative_integrator from the motion_model section
+  std::uint64_t seed = 4;            // the planner's random exploration steps
+  double settle_s = 0.3;             // after a move or homing trial, before the view counts (sim time)
+  double move_timeout_s = 120.0;     // sim time per move goal (then cancelled: a failed move)
+  double home_timeout_s = 600.0;     // sim time per home goal (then cancelled: a failed trial)
+  double snapshot_timeout_s = 10.0;  // sim time to wait for a settled snapshot before the goal ends
+  double service_wait_s = 2.0;       // wall time a mapper call waits for a service not advertised yet
+  double state_rate_hz = 2.0;        // feedback, ~state, route and ~focus_region while a request runs
+  double coverage_radius_m = 0.25;   // feedback coverage_estimate_m2: area within this of the nodes
+  double coverage_cell_m = 0.02;
+  std::string map_frame = "map";
+  std::string add_node_service = "add_node";
+  std::string add_relation_service = "add_relation";
+  std::string mark_edge_service = "mark_edge";
+  std::string get_graph_service = "get_graph";
+  std::string localize_service = "localize";
+  std::string recalibrate_service = "recalibrate";
+};
+
+// Keys: the fields above (seed, settle_s, …, *_service), planner: {the keys of parseExplorationOptions},
+// motion_model: {alpha1..alpha4, segment_length_m, segment_angle_deg} (other keys there are ignored, so
+// the odometry node's YAML can be loaded into it). Throws ConfigError naming the first offending key.
+ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::string& source);
+
+struct ExplorationClientOptions {
+  std::string arena_file;            // required (coverage, figures)
+  std::string robot_file;            // required (the robot radius of the coverage grid)
+  std::string output_dir;            // required
+  int max_nodes = 0;                 // the explore goal's budgets (0 = none)
+  double max_time_s = 0.0;
+  std::uint64_t seed = 1;            // recorded in the result folder
+  double sim_time_limit_s = 20000.0; // safety net: cancel the goal and write what there is
+  double trajectory_sample_s = 0.5;  // sim time between trajectory samples
+  double server_wait_s = 120.0;      // wall time to wait for the explore action and save_graph
+  std::string save_graph_service = "save_graph";
+  std::string map_frame = "map";
+  std::string odom_frame = "odom";
+};
+
+// Keys: the fields above. Throws ConfigError naming the first offending key.
+ExplorationClientOptions parseExplorationClientOptions(const YAML::Node& node, const std::string& source);
+
+}  // namespace vgn

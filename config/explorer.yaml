@@ -1,0 +1,45 @@
+# explorer parameters (private namespace). launch/exploration.launch loads config/odometry.yaml into
+# motion_model (the planner's relative path integrator; only its alphas and segments are read) and sets
+# seed. The goal's budgets (max_nodes, max_time_s) replace planner.max_nodes / planner.max_time_s.
+seed: 4                        # the planner's random exploration steps (the launch sets seed + 3)
+settle_s: 0.3                  # after a move or homing trial, before the view counts (sim time)
+move_timeout_s: 120.0          # sim time per move goal, then cancelled (a failed move)
+home_timeout_s: 600.0          # sim time per homing trial, then cancelled (a failed trial)
+snapshot_timeout_s: 10.0       # sim time to wait for a settled snapshot before the goal ends (no_snapshot)
+service_wait_s: 2.0            # wall time a mapper call waits for a service that is not advertised
+state_rate_hz: 2.0             # ~state, route, ~focus_region and feedback while a request runs (wall)
+coverage_radius_m: 0.25        # feedback coverage_estimate_m2: area within this of the node positions
+coverage_cell_m: 0.02
+map_frame: map
+add_node_service: add_node
+add_relation_service: add_relation
+mark_edge_service: mark_edge
+get_graph_service: get_graph
+localize_service: localize
+recalibrate_service: recalibrate
+planner:                       # exploration/exploration_planner.h, angles in degrees
+  # Route learning (section 4; notes sections 6 and 7).
+  min_node_distance_m: 0.12    # d_min
+  max_node_distance_m: 0.30    # d_max
+  dissimilarity_threshold: 0.08  # 1 - d_corr to the leg's start node that records a node beyond d_min
+  turn_after_node_deg: 85.0    # beta of Fig. 5b
+  extendable_angle_deg: 100.0  # largest open angle that makes a node extendable
+  min_leg_gap_deg: 40.0
+  max_extensions_per_node: 6
+  # Route integration.
+  recognition_similarity: 0.92
+  recognition_margin: 0.01
+  min_recognition_distance_m: 0.06
+  focus_mahalanobis2: 5.99     # 95 % region of the leg covariance (2 dof)
+  focus_base_radius_m: 0.20
+  # Re-localisation.
+  localize_similarity: 0.85
+  max_localize_attempts: 4
+  # Route following: step probabilities (sum 1).
+  focus_hops: 4
+  p_close_loop: 0.3
+  p_extend: 0.4
+  p_verify: 0.1
+  p_refine: 0.2
+  loop_distance_m: 0.35
+  refine_angle_deg: 70.0
