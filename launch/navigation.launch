@@ -7,6 +7,7 @@
   <arg name="seed" default="1"/>
   <arg name="rate" default="1.0"/>
   <arg name="rviz" default="false"/>
+  <arg name="rviz_config" default="$(find view_graph_nav)/config/rviz/sim.rviz"/>
   <arg name="mapper" default="true" doc="start graph_mapper (it publishes map → odom)"/>
 
   <include file="$(find view_graph_nav)/launch/sim.launch">
@@ -15,6 +16,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rate" value="$(arg rate)"/>
     <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="rviz_config" value="$(arg rviz_config)"/>
     <arg name="map_to_odom" value="$(eval not arg('mapper'))"/>
   </include>
 
