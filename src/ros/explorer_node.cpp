@@ -334,6 +334,14 @@ view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::Explor
                planner_.status().nodes, planner_.status().edges, planner_.status().loop_closures);
       return result(endedByItself(request.end_reason), request.end_reason);
     }
+    if (request.type == ExplorationRequest::Type::kWait) {  // the mapper did not answer: ask again soon
+      ROS_WARN_THROTTLE(5.0, "explorer: waiting for the mapper: %s", planner_.status().last_error.c_str());
+      const double until_s = now_s() + 1.0;
+      while (now_s() < until_s) {
+        if (!tick(&why)) return stopped(why);
+      }
+      continue;
+    }
     ROS_DEBUG("explorer: %s", request.description.c_str());
     MoveResult move_result = MoveResult::kFailed;
     HomeResult home_result;

@@ -269,7 +269,7 @@ ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::
   try {
     o.planner.validate();
   } catch (const InvalidArgument& e) {
-    throw ConfigError(source + ": planner." + e.what());
+    throw ConfigError(source + ": planner: " + e.what());
   }
   return o;
 }
