@@ -154,6 +154,8 @@ bool ExplorationClient::run() {
     record.status.loop_closures = result->loop_closures;
     record.status.homing_trials = result->homing_trials;
     record.status.homing_successes = result->homing_successes;
+    record.status.relocalizations = result->relocalizations;
+    record.status.refused_calls = result->refused_calls;
     record.status.end_reason = result->end_reason;
   } else {
     record.status.end_reason = "no_result";

@@ -285,6 +285,8 @@ view_graph_nav::ExploreResult ExplorerNode::result(bool success, const std::stri
   r.loop_closures = s.loop_closures;
   r.homing_trials = s.homing_trials;
   r.homing_successes = s.homing_successes;
+  r.relocalizations = s.relocalizations;
+  r.refused_calls = s.refused_calls;
   return r;
 }
 
