@@ -19,7 +19,7 @@ from geometry_msgs.msg import Pose2D
 from roslib.packages import find_node
 from view_graph_nav.msg import HeadingMeasurement, Snapshot, TripletMeasurement
 from view_graph_nav.srv import AddNode, AddNodeRequest, AddRelation, AddRelationRequest, GetGraph, GraphFile
-from view_graph_nav.srv import MarkEdge, MarkEdgeRequest, Optimize
+from view_graph_nav.srv import MarkEdge, MarkEdgeRequest, Optimize, Recalibrate
 
 PKG = "view_graph_nav"
 NODE_NAME = "mapper_under_test"
@@ -78,6 +78,7 @@ class MapperTest(unittest.TestCase):
         self.add_relation = rospy.ServiceProxy("add_relation", AddRelation)
         self.mark_edge = rospy.ServiceProxy("mark_edge", MarkEdge)
         self.get_graph = rospy.ServiceProxy("get_graph", GetGraph)
+        self.recalibrate = rospy.ServiceProxy("recalibrate", Recalibrate)
         self.save_graph = rospy.ServiceProxy("save_graph", GraphFile)
         self.load_graph = rospy.ServiceProxy("load_graph", GraphFile)
         self.optimize = rospy.ServiceProxy("optimize", Optimize)
@@ -213,6 +214,28 @@ class MapperTest(unittest.TestCase):
         self.assertAlmostEqual(t.translation.x, expected[0], places=6)
         self.assertAlmostEqual(t.translation.y, expected[1], places=6)
         self.assertAlmostEqual(wrap(yaw - expected[2]), 0.0, places=6)
+        m = self.get_graph().map_from_odom  # get_graph answers the same map -> odom, without the tf delay
+        self.assertAlmostEqual(m.x, expected[0], places=9)
+        self.assertAlmostEqual(m.y, expected[1], places=9)
+        self.assertAlmostEqual(wrap(m.theta - expected[2]), 0.0, places=9)
+
+        # recalibrate at an earlier node with a heading offset: map -> odom = (x_n, y_n, phi_n + u) (+) O^-1;
+        # an unknown node or a NaN is refused and leaves map -> odom as it was.
+        node, odometry_pose, offset = 3, (0.41, -0.12, 0.7), 0.05
+        res = self.recalibrate(node_id=node, odometry_pose=Pose2D(*odometry_pose), heading_offset_rad=offset)
+        self.assertTrue(res.success, res.message)
+        n = graph.nodes[node].pose
+        expected = compose((n.x, n.y, n.theta + offset), inverse(odometry_pose))
+        m = self.get_graph().map_from_odom
+        self.assertAlmostEqual(m.x, expected[0], places=9)
+        self.assertAlmostEqual(m.y, expected[1], places=9)
+        self.assertAlmostEqual(wrap(m.theta - expected[2]), 0.0, places=9)
+        for bad in ({"node_id": len(poses), "heading_offset_rad": 0.0},
+                    {"node_id": node, "heading_offset_rad": float("nan")}):
+            res = self.recalibrate(odometry_pose=Pose2D(0, 0, 0), **bad)
+            self.assertFalse(res.success)
+            self.assertTrue(res.message)
+        self.assertAlmostEqual(self.get_graph().map_from_odom.x, expected[0], places=9)
 
         # save_graph, restart the node, load_graph: the same graph comes back.
         path = os.path.join(tempfile.mkdtemp(prefix="vgn_mapper_"), "graph.yaml")
