@@ -1,5 +1,6 @@
 #include "view_graph_nav/ros/exploration_client_node.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <geometry_msgs/TransformStamped.h>
@@ -25,16 +26,37 @@ ExplorationClient::ExplorationClient(const ExplorationClientOptions& options, ro
 void ExplorationClient::onOdometry(const nav_msgs::Odometry& msg) {
   Pose2 p;
   if (!fromPoseMsg(msg.pose.pose, &p)) return;
+  const double t_s = msg.header.stamp.toSec();
+  bool sample = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    odom_ = p;
+    sample = sampling_ && t_s >= next_sample_s_;
+  }
+  if (!sample) return;
+  const Pose2 map_from_odom = mapFromOdom();
   std::lock_guard<std::mutex> lock(mutex_);
-  odom_ = p;
+  // The ground truth stamped nearest to this odometry message (both come from the same physics steps).
+  const std::pair<double, Pose2>* nearest = nullptr;
+  for (const auto& stamped : recent_truth_) {
+    if (!nearest || std::abs(stamped.first - t_s) < std::abs(nearest->first - t_s)) nearest = &stamped;
+  }
+  if (!nearest || std::abs(nearest->first - t_s) > 0.011) return;  // try the next message
+  record_.trajectory_truth.push_back({t_s, nearest->second});
+  record_.trajectory_estimated.push_back({t_s, compose(map_from_odom, p)});
+  record_.trajectory_uncalibrated.push_back({t_s, p});
+  next_sample_s_ = t_s + options_.trajectory_sample_s;
 }
 
 void ExplorationClient::onGroundTruth(const nav_msgs::Odometry& msg) {
   Pose2 p;
   if (!fromPoseMsg(msg.pose.pose, &p)) return;
+  const double t_s = msg.header.stamp.toSec();
   std::lock_guard<std::mutex> lock(mutex_);
   if (truth_) record_.distance_m += (p.position() - truth_->position()).norm();
   truth_ = p;
+  recent_truth_.emplace_back(t_s, p);
+  while (!recent_truth_.empty() && recent_truth_.front().first < t_s - 2.0) recent_truth_.pop_front();
 }
 
 void ExplorationClient::onGraph(const view_graph_nav::ViewGraph& msg) {
@@ -48,11 +70,11 @@ void ExplorationClient::onGraph(const view_graph_nav::ViewGraph& msg) {
 void ExplorationClient::onFeedback(const view_graph_nav::ExploreFeedbackConstPtr& f) {
   if (f->nodes == last_feedback_nodes_) return;
   last_feedback_nodes_ = f->nodes;
-  ROS_INFO("exploration_client: %d nodes, %d edges, %.2f m² covered (%s)", f->nodes, f->edges,
+  ROS_INFO("exploration_client: %d nodes, %d edges, %.2f m^2 covered (%s)", f->nodes, f->edges,
            f->coverage_estimate_m2, f->step.c_str());
 }
 
-void ExplorationClient::sample() {
+Pose2 ExplorationClient::mapFromOdom() {
   Pose2 map_from_odom;
   try {
     const geometry_msgs::TransformStamped t =
@@ -66,12 +88,7 @@ void ExplorationClient::sample() {
     ROS_WARN_THROTTLE(5.0, "exploration_client: no %s -> %s yet (%s); identity assumed", options_.map_frame.c_str(),
                       options_.odom_frame.c_str(), e.what());
   }
-  const double t_s = ros::Time::now().toSec();
-  std::lock_guard<std::mutex> lock(mutex_);
-  if (!odom_ || !truth_) return;
-  record_.trajectory_truth.push_back({t_s, *truth_});
-  record_.trajectory_estimated.push_back({t_s, compose(map_from_odom, *odom_)});
-  record_.trajectory_uncalibrated.push_back({t_s, *odom_});
+  return map_from_odom;
 }
 
 bool ExplorationClient::finalGraph(ViewGraph* graph) {
@@ -122,13 +139,13 @@ bool ExplorationClient::run() {
   explore_.sendGoal(goal, {}, {}, [this](const view_graph_nav::ExploreFeedbackConstPtr& f) { onFeedback(f); });
   ROS_INFO("exploration_client: explore goal sent (max_nodes %d, max_time_s %.0f); results in %s", goal.max_nodes,
            goal.max_time_s, options_.output_dir.c_str());
-  double next_sample_s = start_s;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    next_sample_s_ = start_s;
+    sampling_ = true;  // from now on onOdometry samples the trajectories
+  }
   while (ros::ok() && !explore_.getState().isDone()) {
     const double now_s = ros::Time::now().toSec();
-    if (now_s >= next_sample_s) {
-      sample();
-      next_sample_s = now_s + options_.trajectory_sample_s;
-    }
     if (now_s - start_s > options_.sim_time_limit_s) {
       ROS_WARN("exploration_client: sim time limit %.0f s reached; cancelling the goal", options_.sim_time_limit_s);
       explore_.cancelGoal();
@@ -138,11 +155,11 @@ bool ExplorationClient::run() {
     ros::WallDuration(0.01).sleep();
   }
   if (!ros::ok()) return false;
-  sample();
   const auto result = explore_.getResult();
   ExplorationRecord record;
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    sampling_ = false;
     record = record_;
   }
   record.sim_time_s = ros::Time::now().toSec() - start_s;

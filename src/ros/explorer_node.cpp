@@ -162,8 +162,10 @@ ExplorerNode::Outcome ExplorerNode::settledView(View* view, bool* missing) {
       *missing = true;
       return Outcome::kDone;
     }
-    ROS_WARN_THROTTLE(2.0, "explorer: waiting for a snapshot%s stamped after %.2f s", have_odometry ? "" : " and odom",
-                      settled_s);
+    if (now_s() > settled_s + 1.0) {  // a snapshot is due every 0.1 s: this is no longer the usual wait
+      ROS_WARN_THROTTLE(2.0, "explorer: waiting for a snapshot%s stamped after %.2f s", have_odometry ? "" : " and odom",
+                        settled_s);
+    }
     if (!tick(&why)) return why;
   }
 }

@@ -6,8 +6,10 @@
 // `vgn explore` (experiments/exploration_run.h). Ground truth is read only to evaluate.
 #pragma once
 
+#include <deque>
 #include <mutex>
 #include <optional>
+#include <utility>
 
 #include <actionlib/client/simple_action_client.h>
 #include <nav_msgs/Odometry.h>
@@ -34,8 +36,8 @@ class ExplorationClient {
   void onGroundTruth(const nav_msgs::Odometry& msg);
   void onGraph(const view_graph_nav::ViewGraph& msg);
   void onFeedback(const view_graph_nav::ExploreFeedbackConstPtr& feedback);
-  // One sample of the three trajectories at the latest messages.
-  void sample();
+  // map → odom now (identity, with a throttled warning, while there is none).
+  Pose2 mapFromOdom();
   // The mapper's final graph: saved to output_dir/graph.yaml and read back.
   bool finalGraph(ViewGraph* graph);
 
@@ -53,6 +55,11 @@ class ExplorationClient {
   ExplorationRecord record_;
   std::optional<Pose2> odom_;
   std::optional<Pose2> truth_;
+  // Recent ground truth by stamp, so that each trajectory sample pairs odometry and truth of one instant
+  // (the robot turns at up to 1.5 rad/s: one message of skew is degrees of heading error).
+  std::deque<std::pair<double, Pose2>> recent_truth_;
+  double next_sample_s_ = 0.0;
+  bool sampling_ = false;
   bool have_world_from_map_ = false;
   int last_feedback_nodes_ = -1;
 };
