@@ -175,8 +175,8 @@ ExplorerNode::Outcome ExplorerNode::waitForPeers() {
   while (true) {
     const bool actions = move_.waitForServer(ros::Duration(0.2)) && home_.waitForServer(ros::Duration(0.2));
     if (actions && mapper_.servicesUp()) return Outcome::kDone;
-    ROS_WARN_THROTTLE(5.0, "explorer: waiting for the %s (homing node's move/home, graph_mapper's %s, ...)",
-                      actions ? "mapper's services" : "move and home actions", mapper_.names().get_graph.c_str());
+    ROS_WARN_THROTTLE(5.0, "explorer: waiting for %s", actions ? "graph_mapper's services (add_node, get_graph, ...)"
+                                                               : "the homing node's move and home actions");
     if (!tick(&why)) return why;
     ros::WallDuration(0.1).sleep();
   }
