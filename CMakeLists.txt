@@ -25,8 +25,9 @@ add_message_files(FILES
   HeadingMeasurement.msg IrReadings.msg PoseRelation.msg Snapshot.msg TripletMeasurement.msg ViewGraph.msg
   ViewGraphEdge.msg ViewGraphNode.msg WheelEncoders.msg)
 add_service_files(FILES
-  AddNode.srv AddRelation.srv GetGraph.srv GraphFile.srv Localize.srv MarkEdge.srv Optimize.srv SetPose.srv)
-add_action_files(FILES Home.action Move.action)
+  AddNode.srv AddRelation.srv GetGraph.srv GraphFile.srv Localize.srv MarkEdge.srv Optimize.srv Recalibrate.srv
+  SetPose.srv)
+add_action_files(FILES Explore.action Home.action Move.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
 # One library per layer (DESIGN.md, "Layers"), each linked only to the layers before it; Box2D, Ceres and
@@ -34,7 +35,9 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 set(VGN_LAYER_LIBRARIES
   view_graph_nav_core view_graph_nav_robot view_graph_nav_vision view_graph_nav_motion view_graph_nav_graph
   view_graph_nav_exploration view_graph_nav_sim view_graph_nav_experiments)
-set(VGN_NODES arena_sim panorama_renderer odometry spiral_demo graph_mapper homing reconstruction_driver)
+set(VGN_NODES
+  arena_sim panorama_renderer odometry spiral_demo graph_mapper homing reconstruction_driver explorer
+  exploration_client)
 set(VGN_NODE_LIBRARIES)
 foreach(node ${VGN_NODES})
   list(APPEND VGN_NODE_LIBRARIES view_graph_nav_${node}_node)
@@ -112,10 +115,10 @@ target_include_directories(view_graph_nav_experiments SYSTEM PUBLIC ${OpenCV_INC
 # ---------------------------------------------------------------------------------------------------
 # ROS layer: conversions and parameter loading, then one library per node (its class and its ROS-free
 # options parser), linked to the layers that node needs only: the nodes that run on a real robot
-# (odometry, homing, graph_mapper) link no simulator code.
+# (odometry, homing, graph_mapper, explorer) link no simulator code.
 add_library(view_graph_nav_ros src/ros/conversions.cpp src/ros/param_loader.cpp)
 target_include_directories(view_graph_nav_ros SYSTEM PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_vision ${catkin_LIBRARIES})
+target_link_libraries(view_graph_nav_ros PUBLIC view_graph_nav_graph ${catkin_LIBRARIES})
 target_compile_options(view_graph_nav_ros PRIVATE ${VGN_WARNINGS})
 add_dependencies(view_graph_nav_ros ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 
@@ -126,6 +129,8 @@ set(VGN_NODE_LAYER_homing motion)
 set(VGN_NODE_LAYER_graph_mapper graph)
 set(VGN_NODE_LAYER_spiral_demo experiments)
 set(VGN_NODE_LAYER_reconstruction_driver experiments)
+set(VGN_NODE_LAYER_explorer exploration)
+set(VGN_NODE_LAYER_exploration_client experiments)
 foreach(node ${VGN_NODES})
   add_library(view_graph_nav_${node}_node src/ros/${node}_node.cpp src/ros/${node}_options.cpp)
   target_link_libraries(view_graph_nav_${node}_node
@@ -135,6 +140,8 @@ foreach(node ${VGN_NODES})
   target_link_libraries(${node} view_graph_nav_${node}_node)
   target_compile_options(${node} PRIVATE ${VGN_WARNINGS})
 endforeach()
+# The explorer talks to graph_mapper through the planner's MapperClient interface.
+target_sources(view_graph_nav_explorer_node PRIVATE src/ros/ros_mapper_client.cpp)
 
 add_executable(vgn src/tools/vgn.cpp)
 target_link_libraries(vgn view_graph_nav_experiments CLI11::CLI11)
@@ -195,6 +202,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/integration/homing.test DEPENDENCIES arena_sim panorama_renderer odometry homing)
   add_rostest(test/integration/reconstruction.test
     DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper reconstruction_driver)
+  add_rostest(test/integration/exploration.test
+    DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper explorer)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

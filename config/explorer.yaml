@@ -1,5 +1,24 @@
 # explorer parameters (private namespace) and the planner of `vgn explore` (section `planner`).
-# The relative path integrator uses the odometry node's motion model (config/odometry.yaml).
+# launch/exploration.launch loads config/odometry.yaml into motion_model (the planner's relative path
+# integrator; only its alphas and segments are read) and sets seed. The explore goal's budgets
+# (max_nodes, max_time_s) replace planner.max_nodes / planner.max_time_s.
+seed: 4                        # the planner's random exploration steps (the launch sets seed + 3)
+settle_s: 0.3                  # after a move or homing trial, before the view counts (sim time)
+move_timeout_s: 120.0          # sim time per move goal, then cancelled (a failed move)
+home_timeout_s: 600.0          # sim time per homing trial, then cancelled (a failed trial)
+snapshot_timeout_s: 10.0       # sim time to wait for a settled snapshot before the goal ends (no_snapshot)
+service_wait_s: 2.0            # wall time a mapper call waits for a service that is not advertised
+state_rate_hz: 2.0             # ~state, route, ~focus_region and feedback while a request runs (wall)
+coverage_radius_m: 0.25        # feedback coverage_estimate_m2: area within this of the node positions
+coverage_cell_m: 0.02
+map_frame: map
+add_node_service: add_node
+add_relation_service: add_relation
+mark_edge_service: mark_edge
+get_graph_service: get_graph
+localize_service: localize
+recalibrate_service: recalibrate
+optimize_service: optimize
 planner:
   # route learning (paper §4; notes §6/§7)
   min_node_distance_m: 0.12        # d_min

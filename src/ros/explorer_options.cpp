@@ -1,0 +1,43 @@
+#include "view_graph_nav/ros/explorer_options.h"
+
+#include "view_graph_nav/core/yaml_params.h"
+#include "view_graph_nav/ros/node_keys.h"
+
+namespace vgn {
+
+ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::string& source) {
+  const YamlReader r(node, source);
+  r.rejectUnknownKeys(withNodeKeys({"planner", "motion_model", "seed", "settle_s", "move_timeout_s", "home_timeout_s",
+                                    "snapshot_timeout_s", "service_wait_s", "state_rate_hz", "coverage_radius_m",
+                                    "coverage_cell_m", "map_frame", "add_node_service", "add_relation_service",
+                                    "mark_edge_service", "get_graph_service", "localize_service",
+                                    "recalibrate_service", "optimize_service"}));
+  ExplorerNodeOptions o;
+  if (r.has("planner")) o.planner = parseExplorationOptions(r.child("planner"));
+  if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &o.planner.relative_integrator);
+  o.seed = r.seed("seed", o.seed);
+  o.settle_s = r.nonNegativeDouble("settle_s", o.settle_s);
+  o.move_timeout_s = r.positiveDouble("move_timeout_s", o.move_timeout_s);
+  o.home_timeout_s = r.positiveDouble("home_timeout_s", o.home_timeout_s);
+  o.snapshot_timeout_s = r.positiveDouble("snapshot_timeout_s", o.snapshot_timeout_s);
+  o.service_wait_s = r.positiveDouble("service_wait_s", o.service_wait_s);
+  o.state_rate_hz = r.positiveDouble("state_rate_hz", o.state_rate_hz);
+  o.coverage_radius_m = r.positiveDouble("coverage_radius_m", o.coverage_radius_m);
+  o.coverage_cell_m = r.positiveDouble("coverage_cell_m", o.coverage_cell_m);
+  o.map_frame = r.optionalString("map_frame", o.map_frame);
+  o.add_node_service = r.optionalString("add_node_service", o.add_node_service);
+  o.add_relation_service = r.optionalString("add_relation_service", o.add_relation_service);
+  o.mark_edge_service = r.optionalString("mark_edge_service", o.mark_edge_service);
+  o.get_graph_service = r.optionalString("get_graph_service", o.get_graph_service);
+  o.localize_service = r.optionalString("localize_service", o.localize_service);
+  o.recalibrate_service = r.optionalString("recalibrate_service", o.recalibrate_service);
+  o.optimize_service = r.optionalString("optimize_service", o.optimize_service);
+  if (o.coverage_cell_m > o.coverage_radius_m) {
+    r.fail("coverage_cell_m", "at most coverage_radius_m (" + std::to_string(o.coverage_radius_m) + ")",
+           std::to_string(o.coverage_cell_m));
+  }
+  rethrowAsConfigError(source + ": planner", [&] { o.planner.validate(); });
+  return o;
+}
+
+}  // namespace vgn
