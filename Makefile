@@ -12,6 +12,11 @@ RESULTS_DIR ?= $(CURDIR)/results
 JOBS ?= 2
 RVIZ ?= 0
 SEED ?= 1
+FULL ?= 0
+# make demo: the exploration of section 4 through the nodes, in the 9 m^2 arena; a node budget keeps it
+# to about 3 minutes on 2 cores (FULL=1: no budget, until the planner ends by itself).
+DEMO_RATE ?= 20
+DEMO_NODES ?= 100
 # Real pose graphs for the graph benchmarks (read by path, never committed).
 POSEGRAPH_DIR ?= $(abspath $(CURDIR)/../shared/data/posegraph)
 
@@ -22,11 +27,13 @@ ROS_ENV := source $(DEVEL_DIR)/setup.bash
 CMAKE_ARGS := -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_DEVEL_PREFIX=$(DEVEL_DIR) \
               -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCATKIN_ENABLE_TESTING=ON
 
-.PHONY: help setup build test demo spiral-demo bench clean
+.PHONY: help setup build test demo reconstruction-demo spiral-demo bench clean
 
 help:
-	@echo "make demo     install what is missing, build, run the main job headless (the trajectory reconstruction"
-	@echo "              of section 5.1 through the ROS nodes), print where its results are (RVIZ=1: with rviz; SEED=N)"
+	@echo "make demo     install what is missing, build, run the main job headless: autonomous exploration of the"
+	@echo "              300 x 300 cm arena through the ROS nodes (section 4; $(DEMO_NODES)-node budget, FULL=1: until it"
+	@echo "              ends by itself), print where its figures and summary are (RVIZ=1: with rviz; SEED=N)"
+	@echo "make reconstruction-demo  the trajectory reconstruction of section 5.1 through the nodes (Fig. 7)"
 	@echo "make spiral-demo  the foundation's demo: the spiral in the 300 x 300 arena, true vs odometry trajectory"
 	@echo "make test     install, build, run every gtest and rostest, print catkin_test_results (non-zero on failure)"
 	@echo "make build    install and build into build/"
@@ -55,10 +62,19 @@ test: build
 
 demo: build
 	@mkdir -p $(RESULTS_DIR)
+	$(ROS_ENV) && time roslaunch view_graph_nav exploration.launch \
+	    rviz:=$(if $(filter 1 true,$(RVIZ)),true,false) seed:=$(SEED) rate:=$(DEMO_RATE) \
+	    max_nodes:=$(if $(filter 1 true,$(FULL)),0,$(DEMO_NODES)) output_dir:=$(RESULTS_DIR)/exploration
+	@echo
+	@echo "demo results: $(RESULTS_DIR)/exploration (figures: fig8.png, fig9.png, fig10a.png; summary.yaml; *.tum; graph.yaml)"
+	@cat $(RESULTS_DIR)/exploration/summary.yaml
+
+reconstruction-demo: build
+	@mkdir -p $(RESULTS_DIR)
 	$(ROS_ENV) && roslaunch --screen view_graph_nav trajectory_reconstruction.launch \
 	    rviz:=$(if $(filter 1 true,$(RVIZ)),true,false) seed:=$(SEED) output_dir:=$(RESULTS_DIR)/demo
 	@echo
-	@echo "demo results: $(RESULTS_DIR)/demo (figure: fig7.png, table: table.csv, graph_mapper: mapper.yaml)"
+	@echo "reconstruction demo results: $(RESULTS_DIR)/demo (figure: fig7.png, table: table.csv, graph_mapper: mapper.yaml)"
 	@cat $(RESULTS_DIR)/demo/table.csv
 	@grep -E "^(rmse_rigid_cm|scale):" $(RESULTS_DIR)/demo/mapper.yaml | sed 's/^/graph_mapper /'
 

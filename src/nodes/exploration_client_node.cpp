@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     spinner.start();
     vgn::ExplorationClient client(options, nh);
     status = client.run() ? 0 : 1;
+    spinner.stop();  // no callback may run into the client while it is destroyed
   } catch (const std::exception& e) {
     ROS_FATAL("exploration_client: %s", e.what());
     status = 1;

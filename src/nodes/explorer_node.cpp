@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     spinner.start();
     vgn::ExplorerNode node(options, nh, private_nh);
     ros::waitForShutdown();
+    spinner.stop();
   } catch (const std::exception& e) {
     ROS_FATAL("explorer: %s", e.what());
     return 1;

@@ -221,6 +221,10 @@ void GraphMapperNode::onTfTimer(const ros::TimerEvent&) {
   }
   geometry_msgs::TransformStamped t;
   t.header.stamp = ros::Time::now() + ros::Duration(options_.tf_future_s);
+  // A sim-time timer catches up in bursts when /clock jumps: one transform per stamp (tf2 warns about
+  // TF_REPEATED_DATA otherwise).
+  if (t.header.stamp <= last_tf_stamp_) return;
+  last_tf_stamp_ = t.header.stamp;
   t.header.frame_id = options_.map_frame;
   t.child_frame_id = options_.odom_frame;
   t.transform = toTransformMsg(map_from_odom);

@@ -97,6 +97,21 @@ TEST(ExplorationRun, SmallArenaToANodeBudgetIsConnectedAccurateAndReproducible) 
   EXPECT_TRUE(loadViewGraph(dir + "/out/graph.yaml") == a.graph);
 }
 
+TEST(ExplorationRun, SmallArenaWithoutBudgetEndsByItselfCoveredByAMesh) {
+  // The shipped 120 x 120 cm arena of exploration.test, explored until no extendable node is left.
+  const Arena arena = loadArena(std::string(VGN_SOURCE_DIR) + "/config/arenas/small_120x120.yaml");
+  const RobotDescription robot;
+  const ExplorationRecord r = runExploration(arena, robot, arena.start, runOptions(0), 1);
+  EXPECT_EQ(r.status.end_reason, "explored");
+  const ExplorationSummary s = summarizeExploration(r, robot.drive.body_radius_m);
+  EXPECT_GT(s.coverage, 0.95);
+  EXPECT_GT(s.loop_closures, 5) << "a mesh, not a tree";
+  EXPECT_GT(s.mean_degree, 2.3);
+  EXPECT_LT(s.node_rmse_rigid_cm, 3.0);
+  EXPECT_LT(s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm);
+  EXPECT_GT(s.dead_ends, 0) << "the walls are met";
+}
+
 TEST(ExplorationRun, StartInsideAnObstacleIsRefused) {
   Arena arena = smallArena();
   const RobotDescription robot;

@@ -51,6 +51,7 @@ class GraphMapperNode {
   std::vector<ros::ServiceServer> services_;
   ros::Timer tf_timer_;
   tf2_ros::TransformBroadcaster tf_;
+  ros::Time last_tf_stamp_;  // of the last map -> odom sent (timer thread only)
 };
 
 }  // namespace vgn
