@@ -88,11 +88,12 @@ spiral-demo: build
 
 bench: setup
 	cmake -S . -B $(BUILD_DIR) $(CMAKE_ARGS) -DVGN_BUILD_BENCHMARKS=ON > /dev/null
-	cmake --build $(BUILD_DIR) --target bench_graph bench_renderer bench_simulation bench_warping -- -j$(JOBS)
+	cmake --build $(BUILD_DIR) --target bench_exploration bench_graph bench_renderer bench_simulation bench_warping -- -j$(JOBS)
 	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_renderer
 	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_simulation
 	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_warping
 	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_graph $(POSEGRAPH_DIR)
+	$(BUILD_DIR)/devel/lib/view_graph_nav/bench_exploration
 	bash bench/measure_rtf.sh
 
 clean:

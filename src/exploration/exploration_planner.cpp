@@ -509,6 +509,10 @@ ExplorationRequest ExplorationPlanner::drawStep() {
         if (directionOpen(bearings, std::atan2(d.y(), d.x()), options_.min_leg_gap_rad)) loops.push_back({v, w.id});
       }
     }
+    // Extension keeps its share of the steps while any extendable node is in reach: when the focus
+    // region holds none, the nearest one (in hops) supports it. Consolidation (close / verify / refine)
+    // alone would otherwise keep the robot busy in the focus region while the map's frontier waits.
+    if (extend.empty()) extend.push_back(nearest_extendable);
     const double weights[4] = {loops.empty() ? 0.0 : options_.p_close_loop,
                                extend.empty() ? 0.0 : options_.p_extend,
                                (verify.empty() && non_edges.empty()) ? 0.0 : options_.p_verify,
@@ -709,7 +713,11 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       pending_.type = ExplorationRequest::Type::kWait;
       return;
     }
-    if ((result == MoveResult::kStopped && record) || result == MoveResult::kReached) {
+    // At d_max a node is recorded, unless an obstacle is within the IR's reach there: a node that close
+    // to an obstacle could not be homed to (avoidance would end every trial), so the leg counts as a
+    // dead end like a blocked one.
+    if ((result == MoveResult::kStopped && record) ||
+        (result == MoveResult::kReached && proximity_ <= options_.max_record_proximity)) {
       recordNode(view);
       return;
     }
