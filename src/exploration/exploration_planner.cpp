@@ -266,7 +266,7 @@ ExplorationRequest ExplorationPlanner::decideAtNode() {
     chain_ = false;
     const double direction = wrapAngle(chain_heading_map_rad_ + options_.turn_after_node_rad);
     if (extensionsOf(n) < options_.max_extensions_per_node &&
-        directionOpen(bearingsOf(n, true), direction, options_.min_leg_gap_rad)) {
+        directionOpen(bearingsOf(n, false), direction, options_.min_leg_gap_rad)) {
       return extendFrom(n, direction, ExplorationStep::kExtend);
     }
   }
