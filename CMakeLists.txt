@@ -176,7 +176,7 @@ if(CATKIN_ENABLE_TESTING)
   set(VGN_UNIT_TESTS_exploration exploration_planner open_angle)
   set(VGN_UNIT_TESTS_experiments
     catchment exploration_run figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
-  set(VGN_UNIT_TESTS_ros configuration_files)
+  set(VGN_UNIT_TESTS_ros configuration_files conversions)
   foreach(layer core vision motion graph exploration sim experiments ros)
     foreach(name ${VGN_UNIT_TESTS_${layer}})
       catkin_add_gtest(test_${name} test/unit/test_${name}.cpp)
