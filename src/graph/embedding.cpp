@@ -10,6 +10,7 @@
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/embedding_costs.h"
+#include "view_graph_nav/graph/embedding_init.h"
 
 namespace vgn {
 namespace {
@@ -47,6 +48,14 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
+EmbeddingOptions poseGraphEmbeddingOptions() {
+  EmbeddingOptions o;
+  o.leg_length_terms = true;
+  o.measurement_variance_floor = true;
+  o.initialise_from_headings = true;
+  return o;
+}
+
 SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options) {
   if (graph == nullptr) throw InvalidArgument("solveTripletBatch: graph is null");
   const auto start = std::chrono::steady_clock::now();
@@ -54,6 +63,7 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
   SolveReport report;
   report.converged = true;
   const int n = graph->nodeCount();
+  if (options.initialise_from_headings) initialiseFromHeadings(graph, options);
 
   // Positions, eq. 10. Gauge: x_0 fixed, y_1 fixed (the paper's P_0 = 0, y_1 = 0, held at their values).
   std::vector<Eigen::Vector2d> x(static_cast<std::size_t>(n));
@@ -74,6 +84,14 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
       in_position_problem[static_cast<std::size_t>(m.i)] = true;
       in_position_problem[static_cast<std::size_t>(m.j)] = true;
       in_position_problem[static_cast<std::size_t>(m.k)] = true;
+    }
+    if (options.leg_length_terms) {  // the extension: |x_to − x_from|² against the measured |t|²
+      for (const PoseRelation& r : graph->poseRelations()) {
+        problem.AddResidualBlock(newLegLengthCostFunction(r, options), nullptr,
+                                 x[static_cast<std::size_t>(r.from)].data(), x[static_cast<std::size_t>(r.to)].data());
+        in_position_problem[static_cast<std::size_t>(r.from)] = true;
+        in_position_problem[static_cast<std::size_t>(r.to)] = true;
+      }
     }
     if (n > 0 && in_position_problem[0]) problem.SetParameterBlockConstant(x[0].data());
     if (n > 1 && in_position_problem[1]) problem.SetManifold(x[1].data(), new ceres::SubsetManifold(2, {1}));
@@ -123,6 +141,7 @@ SolveReport solveSe2Batch(ViewGraph* graph, const EmbeddingOptions& options) {
   SolveReport report;
   report.converged = true;
   const int n = graph->nodeCount();
+  if (options.initialise_from_headings) initialiseFromHeadings(graph, options);
   std::vector<Eigen::Vector3d> p(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) p[static_cast<std::size_t>(v)] = graph->node(v).pose.vector();
 

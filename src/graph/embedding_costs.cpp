@@ -13,6 +13,25 @@
 #include "view_graph_nav/core/errors.h"
 
 namespace vgn {
+namespace {
+
+enum QuadraticForm { kDotForm, kCrossForm };
+
+// tr((A C)²) for s = zᵀA_s z or d = zᵀA_d z, z = (x_j, y_j, x_k, y_k).
+double secondOrderTerm(QuadraticForm form, const Eigen::Matrix4d& covariance) {
+  Eigen::Matrix4d a = Eigen::Matrix4d::Zero();
+  if (form == kDotForm) {
+    a(0, 0) = a(1, 1) = 1.0;
+    a(0, 2) = a(2, 0) = a(1, 3) = a(3, 1) = -0.5;
+  } else {
+    a(1, 2) = a(2, 1) = 0.5;
+    a(0, 3) = a(3, 0) = -0.5;
+  }
+  const Eigen::Matrix4d ac = a * covariance;
+  return (ac * ac).trace();
+}
+
+}  // namespace
 
 TripletObservables tripletObservables(const TripletMeasurement& m, const EmbeddingOptions& options) {
   // a = x_i − x_j = −x_j, b = x_k − x_j with x_i = 0 (the triplet is measured in i's frame).
@@ -33,14 +52,13 @@ TripletObservables tripletObservables(const TripletMeasurement& m, const Embeddi
   if (options.second_order_variance) {
     // s = zᵀA_s z, d = zᵀA_d z with z = (x_j, y_j, x_k, y_k); for z ~ N(μ, C) the exact variance is
     // 4μᵀACAμ (= the first-order term above) + 2 tr(ACAC).
-    Eigen::Matrix4d a_s = Eigen::Matrix4d::Zero(), a_d = Eigen::Matrix4d::Zero();
-    a_s(0, 0) = a_s(1, 1) = 1.0;
-    a_s(0, 2) = a_s(2, 0) = a_s(1, 3) = a_s(3, 1) = -0.5;
-    a_d(1, 2) = a_d(2, 1) = 0.5;
-    a_d(0, 3) = a_d(3, 0) = -0.5;
-    const Eigen::Matrix4d asc = a_s * m.covariance, adc = a_d * m.covariance;
-    var_s += 2.0 * (asc * asc).trace();
-    var_d += 2.0 * (adc * adc).trace();
+    var_s += 2.0 * secondOrderTerm(kDotForm, m.covariance);
+    var_d += 2.0 * secondOrderTerm(kCrossForm, m.covariance);
+  }
+  if (options.measurement_variance_floor && !options.second_order_variance) {
+    // The exact variance of the quadratic form at the measured vectors: first-order term + 2 tr((AC)²).
+    var_s += 2.0 * secondOrderTerm(kDotForm, m.covariance);
+    var_d += 2.0 * secondOrderTerm(kCrossForm, m.covariance);
   }
   o.dot_variance = std::max(var_s, options.dot_variance_floor);
   o.cross_variance = std::max(var_d, options.cross_variance_floor);
@@ -71,6 +89,16 @@ HeadingCost makeHeadingCost(const HeadingMeasurement& m, const EmbeddingOptions&
   HeadingCost c;
   c.delta = m.delta_rad;
   c.weight = 1.0 / std::sqrt(std::max(m.variance_rad2, options.heading_variance_floor));
+  return c;
+}
+
+LegLengthCost makeLegLengthCost(const PoseRelation& relation, const EmbeddingOptions& options) {
+  const Eigen::Vector2d t = relation.delta.position();
+  const Eigen::Matrix2d sigma = relation.covariance.topLeftCorner<2, 2>();
+  const double variance = 4.0 * t.dot(sigma * t) + 2.0 * (sigma * sigma).trace();
+  LegLengthCost c;
+  c.length2 = t.squaredNorm();
+  c.weight = 1.0 / std::sqrt(std::max(variance, options.dot_variance_floor));
   return c;
 }
 
@@ -124,6 +152,14 @@ double positionObjective(const ViewGraph& graph, const EmbeddingOptions& options
     }
     q += r[0] * r[0] + r[1] * r[1];
   }
+  if (options.leg_length_terms) {
+    for (const PoseRelation& p : graph.poseRelations()) {
+      const Eigen::Vector2d xi = graph.node(p.from).pose.position();
+      const Eigen::Vector2d xj = graph.node(p.to).pose.position();
+      makeLegLengthCost(p, options)(xi.data(), xj.data(), r);
+      q += r[0] * r[0];
+    }
+  }
   return q;
 }
 
@@ -150,6 +186,11 @@ ceres::CostFunction* newTripletCostFunction(const TripletMeasurement& m, const E
 
 ceres::CostFunction* newHeadingCostFunction(const HeadingMeasurement& m, const EmbeddingOptions& options) {
   return new ceres::AutoDiffCostFunction<HeadingCost, 1, 1, 1>(new HeadingCost(makeHeadingCost(m, options)));
+}
+
+ceres::CostFunction* newLegLengthCostFunction(const PoseRelation& relation, const EmbeddingOptions& options) {
+  return new ceres::AutoDiffCostFunction<LegLengthCost, 1, 2, 2>(
+      new LegLengthCost(makeLegLengthCost(relation, options)));
 }
 
 ceres::CostFunction* newSe2CostFunction(const PoseRelation& relation) {

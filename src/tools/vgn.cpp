@@ -118,7 +118,7 @@ bool isViewGraphFile(const std::string& path) {
 }
 
 int optimize(const std::string& in, const std::string& method, const std::string& out, const std::string& truth_file,
-             int max_sweeps) {
+             int max_sweeps, const std::string& objective, const std::string& init) {
   const bool own_format = isViewGraphFile(in);
   vgn::PoseGraph2D pose_graph;
   vgn::ViewGraph graph;
@@ -128,21 +128,34 @@ int optimize(const std::string& in, const std::string& method, const std::string
     pose_graph = vgn::readPoseGraph(in);
     graph = vgn::viewGraphFromPoseGraph(pose_graph);
   }
+  // The χ² the SE(2) baseline minimises (twice its final Ceres cost): g2o's error convention, also for
+  // TORO files, whose information entries are reordered on reading as g2o's own converter does.
   auto chi2 = [&](const vgn::ViewGraph& g) {
     if (own_format) return vgn::g2oChi2(vgn::posesOf(g));
     vgn::PoseGraph2D p = pose_graph;
     p.poses = vgn::nodePoses(g);
-    return p.format == vgn::PoseGraphFormat::kG2o ? vgn::g2oChi2(p) : vgn::toroChi2(p);
+    return vgn::g2oChi2(p);
   };
-  const char* convention = own_format || pose_graph.format == vgn::PoseGraphFormat::kG2o ? "g2o" : "toro";
+  const char* convention = "g2o";
+  // Pose graphs get the extended objective (leg-length terms, measurement variance floor, heading-first
+  // start) unless --objective paper; own view graphs the paper's form unless --objective extended.
+  const bool extended = objective == "extended" || (objective == "auto" && !own_format);
+  vgn::EmbeddingOptions options = extended ? vgn::poseGraphEmbeddingOptions() : vgn::EmbeddingOptions{};
+  if (init == "headings") options.initialise_from_headings = true;
+  if (init == "current") options.initialise_from_headings = false;
+  // The SE(2) baseline starts from the file's guess unless --init headings.
+  vgn::EmbeddingOptions se2_options;
+  se2_options.initialise_from_headings = init == "headings";
   std::printf("%s: %d nodes, %zu pose relations, %zu triplets, %zu headings\n", in.c_str(), graph.nodeCount(),
               graph.poseRelations().size(), graph.triplets().size(), graph.headings().size());
   std::printf("initial  chi2 (%s convention) %.6g\n", convention, chi2(graph));
   vgn::SolveReport report;
   if (method == "se2") {
-    report = vgn::solveSe2Batch(&graph);
+    report = vgn::solveSe2Batch(&graph, se2_options);
   } else if (method == "triplet-batch") {
-    report = vgn::solveTripletBatch(&graph);
+    std::printf("objective %s\n", extended ? "extended (paper + leg lengths, measurement variance floor, heading-first start)"
+                                             : "paper (eqs 10 + 18)");
+    report = vgn::solveTripletBatch(&graph, options);
   } else if (method == "triplet-relax") {
     report = relaxWholeGraph(&graph, max_sweeps);
   } else {
@@ -151,8 +164,8 @@ int optimize(const std::string& in, const std::string& method, const std::string
   std::printf("method   %s: %s\n", method.c_str(), report.message.c_str());
   std::printf("final    chi2 (%s convention) %.6g\n", convention, chi2(graph));
   std::printf("time     %.3f s, iterations %d\n", report.time_s, report.iterations);
-  std::printf("objective: position Q_p %.6g, heading Q_r %.6g\n", vgn::positionObjective(graph),
-              vgn::headingObjective(graph));
+  std::printf("objective: position Q_p %.6g, heading Q_r %.6g\n", vgn::positionObjective(graph, options),
+              vgn::headingObjective(graph, options));
   if (!truth_file.empty()) {
     const vgn::PoseGraph2D truth = vgn::readPoseGraph(truth_file);
     if (static_cast<int>(truth.poses.size()) != graph.nodeCount()) {
@@ -355,6 +368,8 @@ int main(int argc, char** argv) {
   std::string method = "triplet-batch";
   std::string truth_file;
   int max_sweeps = 50;
+  std::string objective = "auto";
+  std::string init = "auto";
   auto* opt = app.add_subcommand("optimize", "embed a view graph or a g2o/TORO pose graph");
   opt->add_option("in", in_file, "view graph (own format) or .g2o / .graph pose graph")->required();
   opt->add_option("--method", method, "triplet-relax, triplet-batch or se2")
@@ -362,6 +377,12 @@ int main(int argc, char** argv) {
   opt->add_option("--out", out, "write the optimised graph here (same format as the input)");
   opt->add_option("--ground-truth", truth_file, "pose graph with the true poses (errors after rigid alignment)");
   opt->add_option("--max-sweeps", max_sweeps, "triplet-relax: maximum number of sweeps over all nodes");
+  opt->add_option("--objective", objective,
+                  "triplet-batch: paper (eqs 10 + 18), extended (+ leg lengths, variance floor, heading-first "
+                  "start) or auto (extended for g2o/TORO files, paper for view graphs)")
+      ->check(CLI::IsMember({"auto", "paper", "extended"}));
+  opt->add_option("--init", init, "start: auto (the objective's), headings (heading-first) or current poses")
+      ->check(CLI::IsMember({"auto", "headings", "current"}));
 
   std::string config_dir = defaultConfigDir();
   std::vector<double> place;
@@ -425,7 +446,7 @@ int main(int argc, char** argv) {
     if (*check) return checkArena(arena_path, robot_radius);
     if (*generate) return generateArena(gen, seed, out);
     if (*rend) return render(arena_path, robot_file, pose, seed, noise, out_folder);
-    if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps);
+    if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps, objective, init);
     if (*rec_cmd) {
       return reconstruct(reconstruct_arena, catchment_robot, config_dir, reconstruct_seed, reconstruct_seeds,
                          per_relation_sigma, reconstruct_out);

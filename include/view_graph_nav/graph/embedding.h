@@ -23,12 +23,31 @@ struct EmbeddingOptions {
   // (eqs 12/14) vanishes for a short leg (|x_j| → 0 or |x_k − x_j| → 0), giving such triplets a weight
   // set only by the floor; the exact variance does not.
   bool second_order_variance = false;
+  // Floor σ²_s and σ²_d at the exact variance of the quadratic form (4μᵀACAμ + 2 tr((AC)²), computed
+  // once from the measured vectors and their covariance) instead of only the constant floors above.
+  // The first-order variance never exceeds it, so with the floor every triplet is weighted by its exact
+  // variance; a short leg (or a zero-length loop closure) no longer gets a weight of ~1/floor.
+  bool measurement_variance_floor = false;
+  // Extension of the paper (not in eq. 10): one leg-length residual per pose relation,
+  // |x_to − x_from|² against |t|² of its measurement, variance 4tᵀΣt + 2 tr(Σ²) (Σ the translation
+  // covariance). A dot and a cross product of consecutive legs fix only |a||b| and the angle, so
+  // without it stretching legs alternately by α and 1/α along a chain costs almost nothing.
+  bool leg_length_terms = false;
+  // Before the position solve: headings by linear least squares on unwrapped edge angles (then
+  // Gauss–Newton on eq. 18), positions by weighted linear least squares from the pose relations
+  // rotated by their start heading (graph/embedding_init.h). Without it the solve starts at the
+  // graph's current poses.
+  bool initialise_from_headings = false;
   int max_iterations = 200;
   double function_tolerance = 1e-12;
   double gradient_tolerance = 1e-12;
   double parameter_tolerance = 1e-12;
   int threads = 1;
 };
+
+// The options for graphs imported from SE(2) pose graphs (vgn optimize on g2o/TORO files): the
+// paper's objective plus leg-length terms, the measurement variance floor and the heading-first start.
+EmbeddingOptions poseGraphEmbeddingOptions();
 
 struct SolveReport {
   bool converged = false;
@@ -49,7 +68,7 @@ struct TripletObservables {
 };
 TripletObservables tripletObservables(const TripletMeasurement& m, const EmbeddingOptions& options = {});
 
-// Q_p of eq. 10 and Q_r of eq. 18 (weighted by 1/σ², notes §3) at the graph's current poses.
+// Q_p of eq. 10 (plus the leg-length terms when options.leg_length_terms) and Q_r of eq. 18 (weighted by 1/σ², notes §3) at the graph's current poses.
 double positionObjective(const ViewGraph& graph, const EmbeddingOptions& options = {});
 double headingObjective(const ViewGraph& graph, const EmbeddingOptions& options = {});
 

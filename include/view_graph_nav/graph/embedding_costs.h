@@ -50,6 +50,20 @@ struct GoAndReturnCost {
   }
 };
 
+// Extension (EmbeddingOptions::leg_length_terms): r = w (|x_j − x_i|² − |t|²), w = 1/σ with
+// σ² = 4tᵀΣt + 2 tr(Σ²), the exact variance of |t|² for t ~ N(t̄, Σ).
+struct LegLengthCost {
+  double length2 = 0.0;  // |t|² [m²]
+  double weight = 1.0;   // 1/σ [1/m²]
+
+  template <typename T>
+  bool operator()(const T* x_i, const T* x_j, T* residual) const {
+    const T dx = x_j[0] - x_i[0], dy = x_j[1] - x_i[1];
+    residual[0] = weight * (dx * dx + dy * dy - length2);
+    return true;
+  }
+};
+
 // Eq. 18 with the weight 1/σ² of the notes §3: r = w · 2 sin((φ_j − φ_i − Δω)/2), w = 1/σ.
 struct HeadingCost {
   double delta = 0.0;   // Δω_ij [rad]
@@ -106,6 +120,8 @@ struct Se2Cost {
 TripletCost makeTripletCost(const TripletMeasurement& m, const EmbeddingOptions& options = {});
 GoAndReturnCost makeGoAndReturnCost(const TripletMeasurement& m, const EmbeddingOptions& options = {});
 HeadingCost makeHeadingCost(const HeadingMeasurement& m, const EmbeddingOptions& options = {});
+// Its variance is floored by options.dot_variance_floor.
+LegLengthCost makeLegLengthCost(const PoseRelation& relation, const EmbeddingOptions& options = {});
 // Throws InvalidArgument when the covariance is not symmetric positive-definite.
 Se2Cost makeSe2Cost(const PoseRelation& relation);
 
@@ -122,5 +138,6 @@ double se2Chi2(const ViewGraph& graph);
 ceres::CostFunction* newTripletCostFunction(const TripletMeasurement& m, const EmbeddingOptions& options);
 ceres::CostFunction* newHeadingCostFunction(const HeadingMeasurement& m, const EmbeddingOptions& options);
 ceres::CostFunction* newSe2CostFunction(const PoseRelation& relation);
+ceres::CostFunction* newLegLengthCostFunction(const PoseRelation& relation, const EmbeddingOptions& options);
 
 }  // namespace vgn
