@@ -134,7 +134,7 @@ int optimize(const std::string& in, const std::string& method, const std::string
     if (own_format) return vgn::g2oChi2(vgn::posesOf(g));
     vgn::PoseGraph2D p = pose_graph;
     p.poses = vgn::nodePoses(g);
-    return vgn::g2oChi2(p);
+    return vgn::baselineChi2(p, p.poses);
   };
   const char* convention = "g2o";
   // Pose graphs get the extended objective (leg-length terms, measurement variance floor, heading-first

@@ -9,6 +9,8 @@
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/embedding_costs.h"
+#include "view_graph_nav/graph/embedding_init.h"
+#include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/synthetic_graph.h"
 
 namespace vgn {
@@ -107,6 +109,89 @@ TEST(SolveSe2Batch, Chi2IsTwiceCeresCostAndAnglesAreWrapped) {
   // Noise from the model, 12 nodes: the estimate is close to, but not at, the truth.
   EXPECT_LT(maxPositionError(g, s.truth), 0.2);
   EXPECT_LT(se2Chi2(g), se2Chi2(s.makeGraph(s.truth)));
+}
+
+TEST(InitialiseFromHeadings, RecoversNoiseFreeGridWithWrappedHeadingsFromAnyStart) {
+  const SyntheticViewGraph s = noiseFreeGrid();
+  std::vector<Pose2> start = perturbedPoses(s.truth, 3.0, 3.0, 8);  // far off, headings across the wrap
+  ViewGraph g = s.makeGraph(start);
+  const HeadingInitReport r = initialiseFromHeadings(&g);
+  EXPECT_TRUE(r.unwrap_stable);
+  EXPECT_LT(maxHeadingError(g, s.truth), 1e-9);
+  EXPECT_LT(maxPositionError(g, s.truth), 1e-9);  // node 0 (the gauge) is at the truth in `start`
+}
+
+TEST(InitialiseFromHeadings, NodesWithoutMeasurementsKeepTheirPose) {
+  ViewGraph g;
+  g.addNode(Snapshot{}, {0.0, 0.0, 0.0});
+  g.addNode(Snapshot{}, {5.0, 5.0, 1.0});
+  g.addNode(Snapshot{}, {7.0, -1.0, 2.0});  // no measurement
+  PoseRelation r;
+  r.from = 0;
+  r.to = 1;
+  r.delta = {1.0, 0.0, 0.5};
+  r.covariance = 0.01 * Eigen::Matrix3d::Identity();
+  g.addPoseRelation(r);
+  g.addHeading({0, 1, 0.5, 0.01});
+  initialiseFromHeadings(&g);
+  EXPECT_NEAR(g.node(1).pose.x, 1.0, 1e-12);
+  EXPECT_NEAR(g.node(1).pose.y, 0.0, 1e-12);
+  EXPECT_NEAR(g.node(1).pose.theta, 0.5, 1e-12);
+  EXPECT_EQ(g.node(2).pose.x, 7.0);
+  EXPECT_EQ(g.node(2).pose.theta, 2.0);
+}
+
+TEST(LegLengthTerms, VarianceIsExactForTheSquaredLengthAndTheyAddToQp) {
+  PoseRelation r;
+  r.from = 0;
+  r.to = 1;
+  r.delta = {3.0, 4.0, 0.0};
+  r.covariance << 0.04, 0.01, 0.0, 0.01, 0.09, 0.0, 0.0, 0.0, 0.01;
+  const LegLengthCost c = makeLegLengthCost(r);
+  const Eigen::Vector2d t(3.0, 4.0);
+  const Eigen::Matrix2d sigma = r.covariance.topLeftCorner<2, 2>();
+  EXPECT_DOUBLE_EQ(c.length2, 25.0);
+  EXPECT_NEAR(1.0 / (c.weight * c.weight), 4.0 * t.dot(sigma * t) + 2.0 * (sigma * sigma).trace(), 1e-12);
+  // In Q_p only with the option; the extended solve still recovers a noise-free grid.
+  const SyntheticViewGraph s = noiseFreeGrid();
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.15, 0.3, 21));
+  EmbeddingOptions with = poseGraphEmbeddingOptions();
+  EmbeddingOptions without = with;
+  without.leg_length_terms = false;
+  EXPECT_GT(positionObjective(g, with), positionObjective(g, without));
+  const SolveReport report = solveTripletBatch(&g, with);
+  EXPECT_TRUE(report.converged) << report.message;
+  EXPECT_LT(maxPositionError(g, s.truth), 1e-6);
+  EXPECT_LT(maxHeadingError(g, s.truth), 1e-6);
+}
+
+TEST(MeasurementVarianceFloor, EqualsTheExactVarianceAndIsPositiveForAZeroLengthLeg) {
+  TripletMeasurement m;
+  m.i = 0;
+  m.j = 1;
+  m.k = 0;
+  m.covariance = 0.01 * Eigen::Matrix4d::Identity();  // x_j = x_k = 0: the first-order variance is 0
+  EmbeddingOptions floored, exact;
+  floored.measurement_variance_floor = true;
+  exact.second_order_variance = true;
+  EXPECT_GT(tripletObservables(m, floored).dot_variance, 1e-6);
+  EXPECT_DOUBLE_EQ(tripletObservables(m, floored).dot_variance, tripletObservables(m, exact).dot_variance);
+  EXPECT_DOUBLE_EQ(tripletObservables(m, floored).cross_variance, tripletObservables(m, exact).cross_variance);
+  EXPECT_DOUBLE_EQ(tripletObservables(m).dot_variance, EmbeddingOptions{}.dot_variance_floor);
+}
+
+TEST(ToroFiles, ThePrintedChi2IsTwiceTheFinalCostOfTheSe2Solve) {
+  // A TORO graph with anisotropic information (I11 I12 I22 I33 I13 I23) and a loop closure.
+  const std::string text =
+      "VERTEX2 0 0 0 0\nVERTEX2 1 1.1 0.1 1.5\nVERTEX2 2 1.0 1.2 3.0\nVERTEX2 3 -0.1 0.9 -1.6\n"
+      "EDGE2 0 1 1 0 1.5708 100 20 50 400 5 3\nEDGE2 1 2 1.2 0.1 1.5 80 -10 60 300 2 -4\n"
+      "EDGE2 2 3 0.9 0 1.5708 120 15 40 500 -3 6\nEDGE2 3 0 1 0 1.5708 90 5 70 350 1 1\n";
+  PoseGraph2D pg = parsePoseGraph(text, PoseGraphFormat::kToro, "test.graph");
+  ViewGraph g = viewGraphFromPoseGraph(pg);
+  const SolveReport r = solveSe2Batch(&g);
+  EXPECT_TRUE(r.converged) << r.message;
+  EXPECT_GT(r.final_cost, 1e-3);  // the loop is inconsistent: a non-trivial optimum
+  EXPECT_NEAR(baselineChi2(pg, nodePoses(g)), 2.0 * r.final_cost, 1e-9 * (1.0 + r.final_cost));
 }
 
 }  // namespace

@@ -83,6 +83,12 @@ double g2oChi2(const PoseGraph2D& graph, const std::vector<Pose2>& poses);
 double toroChi2(const PoseGraph2D& graph, const std::vector<Pose2>& poses);
 inline double g2oChi2(const PoseGraph2D& graph) { return g2oChi2(graph, graph.poses); }
 inline double toroChi2(const PoseGraph2D& graph) { return toroChi2(graph, graph.poses); }
+// The χ² that solveSe2Batch minimises on viewGraphFromPoseGraph(graph) (twice its final Ceres cost), and
+// the one `vgn optimize` prints: g2o's convention whatever the file's format — a TORO file's information
+// entries are reordered on reading, as g2o's own converter reads TORO.
+inline double baselineChi2(const PoseGraph2D& graph, const std::vector<Pose2>& poses) {
+  return g2oChi2(graph, poses);
+}
 
 // ---------------------------------------------------------------------------------------------------
 // Conversion to a view graph.
