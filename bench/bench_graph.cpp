@@ -11,10 +11,15 @@
 //    local relaxation (nodes arriving in id order, each relaxed as it is added) — with χ² in g2o's
 //    convention (reference optima: intel 45.005, manhattan 3549.04, ring 11.163; ring's ground truth
 //    also gives an RMS position error). The triplet batch runs twice: with the first-order variances
-//    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance).
+//    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance),
+//    and a third time extended (poseGraphEmbeddingOptions: leg-length terms, measurement variance floor,
+//    heading-first start). Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after
+//    rigid alignment) and time_vs_se2 (its time over the median SE(2) time); with ground truth also
+//    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×.
 //    The data folder is the first argument left after the benchmark flags, else the environment
 //    variable VGN_POSEGRAPH_DIR, else /work/shared/data/posegraph; a missing file skips that
 //    benchmark with an error message.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -172,7 +177,14 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, doubl
   return g;
 }
 
-enum class Method { kSe2, kTripletBatch, kTripletBatchSecondOrder, kRelaxation, kRelaxationThenBatch };
+enum class Method {
+  kSe2,
+  kTripletBatch,
+  kTripletBatchSecondOrder,
+  kTripletBatchExtended,
+  kRelaxation,
+  kRelaxationThenBatch
+};
 
 // RMS position error after the best rigid alignment (for ring.g2o, which has a ground-truth file).
 double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth) {
@@ -196,6 +208,30 @@ double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& 
     sum += (r * (estimate[v].position() - ce) + ct - truth[v].position()).squaredNorm();
   }
   return std::sqrt(sum / static_cast<double>(n));
+}
+
+// The SE(2) baseline's optimum and time on a file (computed once): the reference the triplet batch is
+// measured against — distance to its optimum, and time ratio (median of 5 solves, to steady the ratio).
+struct Se2Reference {
+  std::vector<Pose2> poses;
+  double time_s = 0.0;
+};
+const Se2Reference& se2Reference(const std::string& file, const ViewGraph& imported) {
+  static std::map<std::string, Se2Reference> cache;
+  auto it = cache.find(file);
+  if (it != cache.end()) return it->second;
+  Se2Reference ref;
+  std::vector<double> times;
+  for (int run = 0; run < 5; ++run) {
+    ViewGraph g = imported;
+    EmbeddingOptions o;
+    o.max_iterations = 500;
+    times.push_back(solveSe2Batch(&g, o).time_s);
+    ref.poses = nodePoses(g);
+  }
+  std::sort(times.begin(), times.end());
+  ref.time_s = times[2];
+  return cache.emplace(file, ref).first->second;
 }
 
 void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::string& truth_file,
@@ -227,8 +263,13 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
         break;
       }
       case Method::kTripletBatch:
-      case Method::kTripletBatchSecondOrder: {
+      case Method::kTripletBatchSecondOrder:
+      case Method::kTripletBatchExtended: {
         EmbeddingOptions o = options;
+        if (method == Method::kTripletBatchExtended) {
+          o = poseGraphEmbeddingOptions();
+          o.max_iterations = options.max_iterations;
+        }
         o.second_order_variance = method == Method::kTripletBatchSecondOrder;
         objective_options = o;
         const SolveReport r = solveTripletBatch(&g, o);
@@ -258,6 +299,12 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     state.counters["iterations"] = iterations;
     state.counters["converged"] = converged ? 1 : 0;
     if (!truth.poses.empty()) state.counters["rms_vs_truth_m"] = alignedRms(poses, truth.poses);
+    const Se2Reference& ref = se2Reference(file, imported);
+    state.counters["rms_vs_se2_m"] = alignedRms(poses, ref.poses);
+    state.counters["time_vs_se2"] = solve_time / ref.time_s;
+    if (!truth.poses.empty()) {
+      state.counters["rms_ratio_se2"] = alignedRms(poses, truth.poses) / alignedRms(ref.poses, truth.poses);
+    }
     if (updates > 0) {
       state.counters["node_updates"] = static_cast<double>(updates);
       state.counters["capped_calls"] = static_cast<double>(capped);
@@ -273,6 +320,7 @@ void registerPoseGraphBenchmarks() {
       {"se2_batch", Method::kSe2},
       {"triplet_batch", Method::kTripletBatch},
       {"triplet_batch_2nd_order_var", Method::kTripletBatchSecondOrder},
+      {"triplet_batch_extended", Method::kTripletBatchExtended},
       {"relaxation", Method::kRelaxation},
       {"relaxation+triplet_batch", Method::kRelaxationThenBatch}};
   const std::pair<const char*, const char*> files[] = {
