@@ -6,6 +6,7 @@
 //    change j → k) and relaxes from k; every 20 measurements the graph is reset to the optimum
 //    (untimed). Target: ≤ 2 ms per measurement, and the 10 000-node graph at most 2× the 100-node one
 //    (the relaxation only touches the neighbourhood of the new measurement).
+//    The third argument selects the node-by-node sweep (0) or the Ceres window (1, relaxWindow).
 // 2. PoseGraph/<file>/<method>: the real pose graphs intel.g2o, manhattan.g2o and ring.g2o through
 //    the three methods — the SE(2) baseline (eq. 9), the triplet batch (eqs 10 + 18) and incremental
 //    local relaxation (nodes arriving in id order, each relaxed as it is added) — with χ² in g2o's
@@ -77,6 +78,8 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
   const std::vector<Pose2>& truth = f.synthetic.truth;
   const double st2 = f.options.heading_sigma_per_sqrt_m * f.options.heading_sigma_per_sqrt_m;
   long updates = 0, capped = 0, count = 0;
+  RelaxationOptions relax;
+  relax.method = state.range(2) == 0 ? RelaxationMethod::kNodeSweep : RelaxationMethod::kWindow;
   for (auto _ : state) {
     // Every kReset measurements the graph goes back to the optimum (untimed), so that all sizes see the
     // same measurement density; otherwise the 100-node graph would gain dozens of triplets per node.
@@ -106,7 +109,7 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
     h.delta_rad = wrapAngle(pk.theta - pj.theta + f.rng.gaussian(std::sqrt(h.variance_rad2)));
     f.graph.addTriplet(m);
     f.graph.addHeading(h);
-    const RelaxationReport r = relaxLocally(&f.graph, k);
+    const RelaxationReport r = relaxLocally(&f.graph, k, relax);
     updates += r.node_updates;
     capped += r.capped ? 1 : 0;
   }
@@ -117,9 +120,13 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(capped), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_RelaxNewMeasurement)
-    ->Args({10, 10})
-    ->Args({25, 40})
-    ->Args({100, 100})
+    ->ArgNames({"rows", "cols", "window"})
+    ->Args({10, 10, 0})
+    ->Args({25, 40, 0})
+    ->Args({100, 100, 0})
+    ->Args({10, 10, 1})
+    ->Args({25, 40, 1})
+    ->Args({100, 100, 1})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(2.0);
 
@@ -137,8 +144,8 @@ std::string& dataDir() {
 // Incremental use of eq. 19: node v arrives with every measurement whose nodes are all ≤ v, starts at
 // its predecessor's estimate composed with the odometry relation (v−1 → v) if there is one (else at
 // the file's initial guess), and is relaxed. Returns the summed relaxation time and updates.
-ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, double* time_s, long* updates,
-                             long* capped) {
+ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const RelaxationOptions& options,
+                             double* time_s, long* updates, long* capped) {
   const int n = full.nodeCount();
   const std::size_t size = static_cast<std::size_t>(n);
   std::vector<std::vector<int>> relations_at(size), triplets_at(size), headings_at(size);
@@ -169,7 +176,7 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, doubl
     for (int r : relations_at[sv]) g.addPoseRelation(full.poseRelations()[static_cast<std::size_t>(r)]);
     for (int t : triplets_at[sv]) g.addTriplet(full.triplets()[static_cast<std::size_t>(t)]);
     for (int h : headings_at[sv]) g.addHeading(full.headings()[static_cast<std::size_t>(h)]);
-    const RelaxationReport r = relaxLocally(&g, v);
+    const RelaxationReport r = relaxLocally(&g, v, options);
     *time_s += r.time_s;
     *updates += r.node_updates;
     *capped += r.capped ? 1 : 0;
@@ -183,6 +190,7 @@ enum class Method {
   kTripletBatchSecondOrder,
   kTripletBatchExtended,
   kRelaxation,
+  kRelaxationWindow,
   kRelaxationThenBatch
 };
 
@@ -279,8 +287,16 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
         break;
       }
       case Method::kRelaxation:
+      case Method::kRelaxationWindow:
       case Method::kRelaxationThenBatch: {
-        g = relaxIncrementally(imported, pg, &solve_time, &updates, &capped);
+        RelaxationOptions relax;
+        if (method == Method::kRelaxationWindow) {
+          relax.method = RelaxationMethod::kWindow;
+          relax.embedding = poseGraphEmbeddingOptions();
+          relax.embedding.initialise_from_headings = false;  // incremental: no batch start
+          objective_options = relax.embedding;
+        }
+        g = relaxIncrementally(imported, pg, relax, &solve_time, &updates, &capped);
         if (method == Method::kRelaxationThenBatch) {
           const SolveReport r = solveTripletBatch(&g, options);
           solve_time += r.time_s;
@@ -322,6 +338,7 @@ void registerPoseGraphBenchmarks() {
       {"triplet_batch_2nd_order_var", Method::kTripletBatchSecondOrder},
       {"triplet_batch_extended", Method::kTripletBatchExtended},
       {"relaxation", Method::kRelaxation},
+      {"relaxation_window", Method::kRelaxationWindow},
       {"relaxation+triplet_batch", Method::kRelaxationThenBatch}};
   const std::pair<const char*, const char*> files[] = {
       {"intel.g2o", ""}, {"manhattan.g2o", ""}, {"ring.g2o", "ring_ground_truth.g2o"}};

@@ -178,6 +178,7 @@ RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOption
       !(options.heading_threshold_rad >= 0.0) || !(options.total_move_threshold_m >= 0.0)) {
     throw InvalidArgument("relaxLocally: RelaxationOptions need max_node_updates >= 1 and thresholds >= 0");
   }
+  if (options.method == RelaxationMethod::kWindow) return relaxWindow(graph, v, options);
   const auto start = std::chrono::steady_clock::now();
   RelaxationReport report;
   std::vector<LocalTerm> terms;

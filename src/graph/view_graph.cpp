@@ -182,11 +182,13 @@ NodeId ViewGraph::addNode(const Snapshot& snapshot, const Pose2& pose, const Pos
   reserveOneMore(&adjacency_);
   reserveOneMore(&triplets_of_);
   reserveOneMore(&headings_of_);
+  reserveOneMore(&relations_of_);
   // From here on nothing throws: the capacity is there and the moves are noexcept.
   nodes_.push_back(std::move(node));
   adjacency_.emplace_back();
   triplets_of_.emplace_back();
   headings_of_.emplace_back();
+  relations_of_.emplace_back();
   return nodes_.back().id;
 }
 
@@ -247,9 +249,16 @@ void ViewGraph::addPoseRelation(const PoseRelation& relation) {
   PoseRelation stored = relation;
   stored.delta.theta = wrapAngle(relation.delta.theta);
   // Reserve first, then the edge (setEdge is itself strongly safe), then the nothrow push.
+  const int index = static_cast<int>(pose_relations_.size());
+  auto& of_from = relations_of_[static_cast<std::size_t>(relation.from)];
+  auto& of_to = relations_of_[static_cast<std::size_t>(relation.to)];
   reserveOneMore(&pose_relations_);
+  reserveOneMore(&of_from);
+  reserveOneMore(&of_to);
   addEdgeIfMissing(relation.from, relation.to);
   pose_relations_.push_back(stored);
+  of_from.push_back(index);
+  of_to.push_back(index);
 }
 
 void ViewGraph::addTriplet(const TripletMeasurement& triplet) {
@@ -366,6 +375,11 @@ std::vector<NodeId> ViewGraph::traversableNeighbours(NodeId id) const {
 const std::vector<int>& ViewGraph::tripletsOf(NodeId id) const {
   requireNode(id, "tripletsOf");
   return triplets_of_[static_cast<std::size_t>(id)];
+}
+
+const std::vector<int>& ViewGraph::poseRelationsOf(NodeId id) const {
+  requireNode(id, "poseRelationsOf");
+  return relations_of_[static_cast<std::size_t>(id)];
 }
 
 const std::vector<int>& ViewGraph::headingsOf(NodeId id) const {

@@ -278,5 +278,69 @@ TEST(RelaxLocally, NodeWithoutMeasurementsStaysPut) {
   EXPECT_EQ(g.node(2).pose.theta, -0.5);
 }
 
+TEST(RelaxWindow, AWindowOverTheWholeGridRecoversItInOneCallAndKeepsTheGauge) {
+  GridGraphOptions o;
+  o.rows = 4;
+  o.cols = 4;
+  o.noise = false;
+  o.seed = 5;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.15, 0.3, 21));
+  RelaxationOptions options;
+  options.method = RelaxationMethod::kWindow;
+  options.window_hops = 6;  // every node of the 4 × 4 grid
+  options.window_max_iterations = 100;
+  const RelaxationReport r = relaxLocally(&g, 5, options);
+  EXPECT_EQ(r.node_updates, 16);
+  EXPECT_LT(maxPositionError(g, s.truth), 1e-6);
+  EXPECT_LT(maxHeadingError(g, s.truth), 1e-6);
+  EXPECT_EQ(g.node(0).pose.vector(), s.truth[0].vector());
+  EXPECT_EQ(g.node(1).pose.y, s.truth[1].y);
+}
+
+TEST(RelaxWindow, OnlyTheWindowMovesAndTheObjectiveDoesNotIncrease) {
+  GridGraphOptions o;
+  o.rows = 6;
+  o.cols = 6;
+  o.seed = 3;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(perturbedPoses(s.truth, 0.05, 0.05, 2));
+  const ViewGraph before = g;
+  RelaxationOptions options;
+  options.method = RelaxationMethod::kWindow;
+  options.window_hops = 1;
+  options.window_growth_cost = 0.0;  // no growth: exactly the 1-hop window of node 14
+  const RelaxationReport r = relaxLocally(&g, 14, options);
+  const std::vector<NodeId> free_nodes{8, 13, 14, 15, 20};
+  EXPECT_EQ(r.node_updates, 5);
+  for (int v = 0; v < g.nodeCount(); ++v) {
+    const bool free = std::find(free_nodes.begin(), free_nodes.end(), v) != free_nodes.end();
+    if (!free) {
+      EXPECT_EQ(g.node(v).pose.vector(), before.node(v).pose.vector()) << v;
+    }
+  }
+  EXPECT_LE(positionObjective(g), positionObjective(before));
+  EXPECT_LE(headingObjective(g), headingObjective(before));
+  options.window_max_iterations = 0;
+  EXPECT_THROW(relaxLocally(&g, 14, options), InvalidArgument);
+}
+
+TEST_P(IncrementalRelaxation, TheWindowReachesWithinOnePointFiveOfTheBatchPositionError) {
+  GridGraphOptions o;
+  o.rows = 6;
+  o.cols = 6;
+  o.seed = static_cast<std::uint64_t>(GetParam());
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  IncrementalStats total;
+  RelaxationOptions options;
+  options.method = RelaxationMethod::kWindow;
+  ViewGraph relaxed = buildIncrementally(s, o.cols, options, &total);
+  ViewGraph batch = relaxed;
+  ASSERT_TRUE(solveTripletBatch(&batch).converged);
+  const double e_relax = alignedRmsError(relaxed, s.truth), e_batch = alignedRmsError(batch, s.truth);
+  EXPECT_LE(e_relax, 1.5 * e_batch) << "window " << e_relax << " batch " << e_batch;
+  std::printf("[          ] window: %d node updates, %.0f us per call\n", total.node_updates, 1e6 * total.time_s / 36);
+}
+
 }  // namespace
 }  // namespace vgn

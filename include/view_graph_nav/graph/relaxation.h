@@ -7,8 +7,21 @@
 
 namespace vgn {
 
+enum class RelaxationMethod {
+  kNodeSweep,  // eq. 19 node by node (Gauss–Seidel), the 2×2 solver below
+  kWindow,     // one Ceres problem over a k-hop window (relaxWindow)
+};
+
 struct RelaxationOptions {
   EmbeddingOptions embedding;
+  RelaxationMethod method = RelaxationMethod::kNodeSweep;
+  int window_hops = 2;             // kWindow: nodes within this many edges of v are free
+  int window_max_iterations = 20;  // kWindow: Levenberg–Marquardt iterations per problem
+  // kWindow: when the position solve ends with a mean cost per residual block above this (≈ 1 or ½ for
+  // consistent measurements), the error cannot be spread inside the window (a loop closure): the hops
+  // double and the window is solved again, up to window_max_free_nodes free nodes. 0 disables it.
+  double window_growth_cost = 5.0;
+  int window_max_free_nodes = 5000;
   double move_threshold_m = 1e-4;        // a node that moved more than this queues its neighbours
   double heading_threshold_rad = 1e-4;
   double total_move_threshold_m = 1e-5;  // stop when a full pass moved less than this in total
@@ -29,6 +42,17 @@ struct RelaxationReport {
 // empty, a pass (the nodes queued by the previous pass) moved less than total_move_threshold_m in
 // total and turned no node more than heading_threshold_rad, or the cap is hit. Node 0 is never moved,
 // and node 1 only along x.
+// With options.method == kWindow it calls relaxWindow instead.
 RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options = {});
+
+// The local subproblem as one Ceres problem: the nodes within window_hops edges of v are free, every
+// other node that shares a triplet or heading measurement with a free node is held fixed (the ring
+// around the window); the triplets (eq. 10) and the heading measurements (eq. 18) touching a free node
+// are its residuals, with the batch's cost functions, solved by Levenberg–Marquardt with a dense
+// Cholesky (the window is small) — positions, then headings. Node 0 stays fixed, node 1 moves only
+// along x. node_updates counts the free nodes (summed over the growth steps); capped is set when a
+// solve hit the iteration limit or the window could not grow further while its cost was still high.
+// With EmbeddingOptions::leg_length_terms the pose relations touching a free node add their leg terms.
+RelaxationReport relaxWindow(ViewGraph* graph, NodeId v, const RelaxationOptions& options = {});
 
 }  // namespace vgn

@@ -102,6 +102,8 @@ class ViewGraph {
   const std::vector<HeadingMeasurement>& headings() const { return headings_; }
   // Indices into triplets() of the triplets that involve `id` (as i, j or k).
   const std::vector<int>& tripletsOf(NodeId id) const;
+  // Indices into poseRelations() of the pose relations that involve `id`.
+  const std::vector<int>& poseRelationsOf(NodeId id) const;
   // Indices into headings() of the heading measurements that involve `id`.
   const std::vector<int>& headingsOf(NodeId id) const;
 
@@ -120,6 +122,7 @@ class ViewGraph {
   std::vector<HeadingMeasurement> headings_;
   std::vector<std::vector<int>> triplets_of_;
   std::vector<std::vector<int>> headings_of_;
+  std::vector<std::vector<int>> relations_of_;
 };
 
 // Checks that a covariance is finite, symmetric (relative tolerance 1e-9) and positive-definite;
