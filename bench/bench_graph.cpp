@@ -36,6 +36,7 @@
 #include "view_graph_nav/graph/embedding_costs.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/synthetic_graph.h"
+#include "view_graph_nav/graph/view_graph_io.h"
 
 namespace vgn {
 namespace {
@@ -129,6 +130,67 @@ BENCHMARK(BM_RelaxNewMeasurement)
     ->Args({100, 100, 1})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(2.0);
+
+// ---------------------------------------------------------------------------------------------------
+// 3. View-graph files: a rows × cols synthetic grid with a 72-pixel snapshot per node, saved to text
+//    (viewGraphToString) and loaded back (viewGraphFromString) — the writer's layout through the fast
+//    reader, and the same text behind a comment line, which the fast reader leaves to yaml-cpp.
+//    Target: 10 000 nodes well under a second.
+
+const std::string& viewGraphText(int rows, int cols, ViewGraph* graph_out) {
+  static std::map<std::pair<int, int>, std::pair<ViewGraph, std::string>> cache;
+  auto& slot = cache[{rows, cols}];
+  if (slot.second.empty()) {
+    GridGraphOptions o;
+    o.rows = rows;
+    o.cols = cols;
+    const SyntheticViewGraph s = makeGridViewGraph(o);
+    Random rng(3);
+    ViewGraph g;
+    for (const Pose2& p : s.truth) {
+      Snapshot snapshot;
+      for (int i = 0; i < 72; ++i) snapshot.values.push_back(rng.uniform(0.0, 1.0));
+      g.addNode(snapshot, p, p);
+    }
+    for (const PoseRelation& r : s.relations) g.addPoseRelation(r);
+    for (const TripletMeasurement& t : s.triplets) g.addTriplet(t);
+    for (const HeadingMeasurement& h : s.headings) g.addHeading(h);
+    slot = {g, viewGraphToString(g)};
+  }
+  if (graph_out != nullptr) *graph_out = slot.first;
+  return slot.second;
+}
+
+void BM_ViewGraphSave(benchmark::State& state) {
+  ViewGraph g;
+  viewGraphText(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), &g);
+  std::size_t bytes = 0;
+  for (auto _ : state) bytes = viewGraphToString(g).size();
+  state.counters["nodes"] = g.nodeCount();
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+BENCHMARK(BM_ViewGraphSave)->ArgNames({"rows", "cols"})->Args({100, 100})->Unit(benchmark::kMillisecond);
+
+void BM_ViewGraphLoad(benchmark::State& state) {
+  ViewGraph g;
+  const std::string& text = viewGraphText(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), &g);
+  const std::string input = state.range(2) == 0 ? text : "# a comment: not the writer's layout\n" + text;
+  bool equal = true;
+  for (auto _ : state) {
+    const ViewGraph loaded = viewGraphFromString(input);
+    state.PauseTiming();
+    equal = equal && loaded == g;
+    state.ResumeTiming();
+  }
+  state.counters["nodes"] = g.nodeCount();
+  state.counters["round_trip_equal"] = equal ? 1 : 0;
+}
+BENCHMARK(BM_ViewGraphLoad)
+    ->ArgNames({"rows", "cols", "yaml"})
+    ->Args({100, 100, 0})
+    ->Args({100, 100, 1})
+    ->Iterations(2)
+    ->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------------------------------------------
 // 2. Real pose graphs through the three methods.

@@ -1,5 +1,6 @@
 // The view-graph file format (see view_graph_io.h). Writing is done by hand (one item per line, exact
-// doubles); reading uses yaml-cpp for the syntax and validates every value here, then builds the graph
+// doubles); reading tries the writer's exact layout first (view_graph_io_fast.cpp); any other layout or
+// any error goes through yaml-cpp for the syntax, validates every value here, then builds the graph
 // through the ViewGraph API so that its own validation applies too.
 #include "view_graph_nav/graph/view_graph_io.h"
 
@@ -10,11 +11,16 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
+
+#include "view_graph_io_detail.h"
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
@@ -32,25 +38,62 @@ std::string formatDoubleExact(double value) {
 namespace {
 
 // ---------------------------------------------------------------------------------------------------
-// Writing
+// Writing: appends to one string (std::ostringstream took ~0.3 s for a 10 000-node graph).
 
-void appendList(std::ostringstream& out, const double* values, int n) {
+class TextOut {
+ public:
+  TextOut& operator<<(const char* text) {
+    text_ += text;
+    return *this;
+  }
+  TextOut& operator<<(const std::string& text) {
+    text_ += text;
+    return *this;
+  }
+  TextOut& operator<<(char c) {
+    text_ += c;
+    return *this;
+  }
+  template <typename I, typename = std::enable_if_t<std::is_integral_v<I>>>
+  TextOut& operator<<(I value) {
+    char buffer[24];
+    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+    text_.append(buffer, result.ptr);
+    return *this;
+  }
+  // The shortest exact form, as formatDoubleExact (finite values only).
+  void exact(double value) {
+    if (!std::isfinite(value)) throw InvalidArgument("formatDoubleExact: value is not finite");
+    char buffer[64];
+    const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+    text_.append(buffer, result.ptr);
+  }
+  std::string str() && { return std::move(text_); }
+
+ private:
+  std::string text_;
+};
+
+void appendList(TextOut& out, const double* values, int n) {
   out << '[';
-  for (int i = 0; i < n; ++i) out << (i > 0 ? ", " : "") << formatDoubleExact(values[i]);
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) out << ", ";
+    out.exact(values[i]);
+  }
   out << ']';
 }
 
-void appendList(std::ostringstream& out, const std::vector<double>& values) {
+void appendList(TextOut& out, const std::vector<double>& values) {
   appendList(out, values.data(), static_cast<int>(values.size()));
 }
 
-void appendPose(std::ostringstream& out, const Pose2& p) {
+void appendPose(TextOut& out, const Pose2& p) {
   const double v[3] = {p.x, p.y, p.theta};
   appendList(out, v, 3);
 }
 
 template <int N>
-void appendMatrix(std::ostringstream& out, const Eigen::Matrix<double, N, N>& m) {
+void appendMatrix(TextOut& out, const Eigen::Matrix<double, N, N>& m) {
   double v[N * N];
   for (int r = 0; r < N; ++r) {
     for (int c = 0; c < N; ++c) v[r * N + c] = m(r, c);  // row-major
@@ -209,7 +252,7 @@ std::string viewGraphToString(const ViewGraph& graph) {
       break;
     }
   }
-  std::ostringstream out;
+  TextOut out;
   out << "format: " << kViewGraphFormat << "\n";
   out << "version: " << kViewGraphFormatVersion << "\n";
   out << "counts: {nodes: " << graph.nodeCount() << ", edges: " << graph.edges().size()
@@ -255,13 +298,18 @@ std::string viewGraphToString(const ViewGraph& graph) {
   }
   out << "headings:" << (graph.headings().empty() ? " []" : "") << "\n";
   for (const HeadingMeasurement& h : graph.headings()) {
-    out << "  - {from: " << h.from << ", to: " << h.to << ", delta_rad: " << formatDoubleExact(h.delta_rad)
-        << ", variance_rad2: " << formatDoubleExact(h.variance_rad2) << "}\n";
+    out << "  - {from: " << h.from << ", to: " << h.to << ", delta_rad: ";
+    out.exact(h.delta_rad);
+    out << ", variance_rad2: ";
+    out.exact(h.variance_rad2);
+    out << "}\n";
   }
-  return out.str();
+  return std::move(out).str();
 }
 
 ViewGraph viewGraphFromString(const std::string& text, const std::string& source) {
+  // The writer's own layout first (fast, no YAML tree); anything else, or any error, through yaml-cpp.
+  if (std::optional<ViewGraph> fast = view_graph_io_detail::readWriterLayout(text)) return std::move(*fast);
   const Reader reader(source);
   YAML::Node root;
   try {

@@ -116,6 +116,19 @@ TEST_F(ViewGraphIoTest, StringRoundTripIsExact) {
   EXPECT_NE(good_.find("format: view_graph_nav/view_graph\nversion: 1\n"), std::string::npos);
 }
 
+// The writer's layout is read by a fast reader, any other layout of the same YAML by yaml-cpp: both
+// give the same graph.
+TEST_F(ViewGraphIoTest, AnotherLayoutOfTheSameYamlGivesTheSameGraph) {
+  const ViewGraph g = richGraph();
+  std::string other = "# written by hand\n" + replaceOnce(good_, "version: 1\n", "version:   1\n");
+  other = replaceOnce(other, "edges:", "edges :");
+  const ViewGraph back = viewGraphFromString(other, "other");
+  EXPECT_TRUE(back == g);
+  EXPECT_EQ(viewGraphToString(back), good_);
+  // A writer-layout text with trailing content goes to yaml-cpp, which refuses the unknown key.
+  EXPECT_THROW(viewGraphFromString(good_ + "extra: 1\n", "extra"), ConfigError);
+}
+
 TEST_F(ViewGraphIoTest, EmptyGraphRoundTrips) {
   const std::string text = viewGraphToString(ViewGraph());
   const ViewGraph back = viewGraphFromString(text);
