@@ -6,15 +6,21 @@
 //    change j → k) and relaxes from k; every 20 measurements the graph is reset to the optimum
 //    (untimed). Target: ≤ 2 ms per measurement, and the 10 000-node graph at most 2× the 100-node one
 //    (the relaxation only touches the neighbourhood of the new measurement).
+//    The third argument selects the node-by-node sweep (0) or the Ceres window (1, relaxWindow).
 // 2. PoseGraph/<file>/<method>: the real pose graphs intel.g2o, manhattan.g2o and ring.g2o through
 //    the three methods — the SE(2) baseline (eq. 9), the triplet batch (eqs 10 + 18) and incremental
 //    local relaxation (nodes arriving in id order, each relaxed as it is added) — with χ² in g2o's
 //    convention (reference optima: intel 45.005, manhattan 3549.04, ring 11.163; ring's ground truth
 //    also gives an RMS position error). The triplet batch runs twice: with the first-order variances
-//    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance).
+//    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance),
+//    and a third time extended (poseGraphEmbeddingOptions: leg-length terms, measurement variance floor,
+//    heading-first start). Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after
+//    rigid alignment) and time_vs_se2 (its time over the median SE(2) time); with ground truth also
+//    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×.
 //    The data folder is the first argument left after the benchmark flags, else the environment
 //    variable VGN_POSEGRAPH_DIR, else /work/shared/data/posegraph; a missing file skips that
 //    benchmark with an error message.
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -30,6 +36,7 @@
 #include "view_graph_nav/graph/embedding_costs.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/synthetic_graph.h"
+#include "view_graph_nav/graph/view_graph_io.h"
 
 namespace vgn {
 namespace {
@@ -72,6 +79,8 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
   const std::vector<Pose2>& truth = f.synthetic.truth;
   const double st2 = f.options.heading_sigma_per_sqrt_m * f.options.heading_sigma_per_sqrt_m;
   long updates = 0, capped = 0, count = 0;
+  RelaxationOptions relax;
+  relax.method = state.range(2) == 0 ? RelaxationMethod::kNodeSweep : RelaxationMethod::kWindow;
   for (auto _ : state) {
     // Every kReset measurements the graph goes back to the optimum (untimed), so that all sizes see the
     // same measurement density; otherwise the 100-node graph would gain dozens of triplets per node.
@@ -101,7 +110,7 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
     h.delta_rad = wrapAngle(pk.theta - pj.theta + f.rng.gaussian(std::sqrt(h.variance_rad2)));
     f.graph.addTriplet(m);
     f.graph.addHeading(h);
-    const RelaxationReport r = relaxLocally(&f.graph, k);
+    const RelaxationReport r = relaxLocally(&f.graph, k, relax);
     updates += r.node_updates;
     capped += r.capped ? 1 : 0;
   }
@@ -112,11 +121,76 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(capped), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_RelaxNewMeasurement)
-    ->Args({10, 10})
-    ->Args({25, 40})
-    ->Args({100, 100})
+    ->ArgNames({"rows", "cols", "window"})
+    ->Args({10, 10, 0})
+    ->Args({25, 40, 0})
+    ->Args({100, 100, 0})
+    ->Args({10, 10, 1})
+    ->Args({25, 40, 1})
+    ->Args({100, 100, 1})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(2.0);
+
+// ---------------------------------------------------------------------------------------------------
+// 3. View-graph files: a rows × cols synthetic grid with a 72-pixel snapshot per node, saved to text
+//    (viewGraphToString) and loaded back (viewGraphFromString) — the writer's layout through the fast
+//    reader, and the same text behind a comment line, which the fast reader leaves to yaml-cpp.
+//    Target: 10 000 nodes well under a second.
+
+const std::string& viewGraphText(int rows, int cols, ViewGraph* graph_out) {
+  static std::map<std::pair<int, int>, std::pair<ViewGraph, std::string>> cache;
+  auto& slot = cache[{rows, cols}];
+  if (slot.second.empty()) {
+    GridGraphOptions o;
+    o.rows = rows;
+    o.cols = cols;
+    const SyntheticViewGraph s = makeGridViewGraph(o);
+    Random rng(3);
+    ViewGraph g;
+    for (const Pose2& p : s.truth) {
+      Snapshot snapshot;
+      for (int i = 0; i < 72; ++i) snapshot.values.push_back(rng.uniform(0.0, 1.0));
+      g.addNode(snapshot, p, p);
+    }
+    for (const PoseRelation& r : s.relations) g.addPoseRelation(r);
+    for (const TripletMeasurement& t : s.triplets) g.addTriplet(t);
+    for (const HeadingMeasurement& h : s.headings) g.addHeading(h);
+    slot = {g, viewGraphToString(g)};
+  }
+  if (graph_out != nullptr) *graph_out = slot.first;
+  return slot.second;
+}
+
+void BM_ViewGraphSave(benchmark::State& state) {
+  ViewGraph g;
+  viewGraphText(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), &g);
+  std::size_t bytes = 0;
+  for (auto _ : state) bytes = viewGraphToString(g).size();
+  state.counters["nodes"] = g.nodeCount();
+  state.counters["MB"] = static_cast<double>(bytes) / 1e6;
+}
+BENCHMARK(BM_ViewGraphSave)->ArgNames({"rows", "cols"})->Args({100, 100})->Unit(benchmark::kMillisecond);
+
+void BM_ViewGraphLoad(benchmark::State& state) {
+  ViewGraph g;
+  const std::string& text = viewGraphText(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)), &g);
+  const std::string input = state.range(2) == 0 ? text : "# a comment: not the writer's layout\n" + text;
+  bool equal = true;
+  for (auto _ : state) {
+    const ViewGraph loaded = viewGraphFromString(input);
+    state.PauseTiming();
+    equal = equal && loaded == g;
+    state.ResumeTiming();
+  }
+  state.counters["nodes"] = g.nodeCount();
+  state.counters["round_trip_equal"] = equal ? 1 : 0;
+}
+BENCHMARK(BM_ViewGraphLoad)
+    ->ArgNames({"rows", "cols", "yaml"})
+    ->Args({100, 100, 0})
+    ->Args({100, 100, 1})
+    ->Iterations(2)
+    ->Unit(benchmark::kMillisecond);
 
 // ---------------------------------------------------------------------------------------------------
 // 2. Real pose graphs through the three methods.
@@ -132,8 +206,8 @@ std::string& dataDir() {
 // Incremental use of eq. 19: node v arrives with every measurement whose nodes are all ≤ v, starts at
 // its predecessor's estimate composed with the odometry relation (v−1 → v) if there is one (else at
 // the file's initial guess), and is relaxed. Returns the summed relaxation time and updates.
-ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, double* time_s, long* updates,
-                             long* capped) {
+ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const RelaxationOptions& options,
+                             double* time_s, long* updates, long* capped) {
   const int n = full.nodeCount();
   const std::size_t size = static_cast<std::size_t>(n);
   std::vector<std::vector<int>> relations_at(size), triplets_at(size), headings_at(size);
@@ -164,7 +238,7 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, doubl
     for (int r : relations_at[sv]) g.addPoseRelation(full.poseRelations()[static_cast<std::size_t>(r)]);
     for (int t : triplets_at[sv]) g.addTriplet(full.triplets()[static_cast<std::size_t>(t)]);
     for (int h : headings_at[sv]) g.addHeading(full.headings()[static_cast<std::size_t>(h)]);
-    const RelaxationReport r = relaxLocally(&g, v);
+    const RelaxationReport r = relaxLocally(&g, v, options);
     *time_s += r.time_s;
     *updates += r.node_updates;
     *capped += r.capped ? 1 : 0;
@@ -172,7 +246,15 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, doubl
   return g;
 }
 
-enum class Method { kSe2, kTripletBatch, kTripletBatchSecondOrder, kRelaxation, kRelaxationThenBatch };
+enum class Method {
+  kSe2,
+  kTripletBatch,
+  kTripletBatchSecondOrder,
+  kTripletBatchExtended,
+  kRelaxation,
+  kRelaxationWindow,
+  kRelaxationThenBatch
+};
 
 // RMS position error after the best rigid alignment (for ring.g2o, which has a ground-truth file).
 double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth) {
@@ -196,6 +278,30 @@ double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& 
     sum += (r * (estimate[v].position() - ce) + ct - truth[v].position()).squaredNorm();
   }
   return std::sqrt(sum / static_cast<double>(n));
+}
+
+// The SE(2) baseline's optimum and time on a file (computed once): the reference the triplet batch is
+// measured against — distance to its optimum, and time ratio (median of 5 solves, to steady the ratio).
+struct Se2Reference {
+  std::vector<Pose2> poses;
+  double time_s = 0.0;
+};
+const Se2Reference& se2Reference(const std::string& file, const ViewGraph& imported) {
+  static std::map<std::string, Se2Reference> cache;
+  auto it = cache.find(file);
+  if (it != cache.end()) return it->second;
+  Se2Reference ref;
+  std::vector<double> times;
+  for (int run = 0; run < 5; ++run) {
+    ViewGraph g = imported;
+    EmbeddingOptions o;
+    o.max_iterations = 500;
+    times.push_back(solveSe2Batch(&g, o).time_s);
+    ref.poses = nodePoses(g);
+  }
+  std::sort(times.begin(), times.end());
+  ref.time_s = times[2];
+  return cache.emplace(file, ref).first->second;
 }
 
 void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::string& truth_file,
@@ -227,8 +333,13 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
         break;
       }
       case Method::kTripletBatch:
-      case Method::kTripletBatchSecondOrder: {
+      case Method::kTripletBatchSecondOrder:
+      case Method::kTripletBatchExtended: {
         EmbeddingOptions o = options;
+        if (method == Method::kTripletBatchExtended) {
+          o = poseGraphEmbeddingOptions();
+          o.max_iterations = options.max_iterations;
+        }
         o.second_order_variance = method == Method::kTripletBatchSecondOrder;
         objective_options = o;
         const SolveReport r = solveTripletBatch(&g, o);
@@ -238,8 +349,16 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
         break;
       }
       case Method::kRelaxation:
+      case Method::kRelaxationWindow:
       case Method::kRelaxationThenBatch: {
-        g = relaxIncrementally(imported, pg, &solve_time, &updates, &capped);
+        RelaxationOptions relax;
+        if (method == Method::kRelaxationWindow) {
+          relax.method = RelaxationMethod::kWindow;
+          relax.embedding = poseGraphEmbeddingOptions();
+          relax.embedding.initialise_from_headings = false;  // incremental: no batch start
+          objective_options = relax.embedding;
+        }
+        g = relaxIncrementally(imported, pg, relax, &solve_time, &updates, &capped);
         if (method == Method::kRelaxationThenBatch) {
           const SolveReport r = solveTripletBatch(&g, options);
           solve_time += r.time_s;
@@ -258,6 +377,12 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     state.counters["iterations"] = iterations;
     state.counters["converged"] = converged ? 1 : 0;
     if (!truth.poses.empty()) state.counters["rms_vs_truth_m"] = alignedRms(poses, truth.poses);
+    const Se2Reference& ref = se2Reference(file, imported);
+    state.counters["rms_vs_se2_m"] = alignedRms(poses, ref.poses);
+    state.counters["time_vs_se2"] = solve_time / ref.time_s;
+    if (!truth.poses.empty()) {
+      state.counters["rms_ratio_se2"] = alignedRms(poses, truth.poses) / alignedRms(ref.poses, truth.poses);
+    }
     if (updates > 0) {
       state.counters["node_updates"] = static_cast<double>(updates);
       state.counters["capped_calls"] = static_cast<double>(capped);
@@ -273,7 +398,9 @@ void registerPoseGraphBenchmarks() {
       {"se2_batch", Method::kSe2},
       {"triplet_batch", Method::kTripletBatch},
       {"triplet_batch_2nd_order_var", Method::kTripletBatchSecondOrder},
+      {"triplet_batch_extended", Method::kTripletBatchExtended},
       {"relaxation", Method::kRelaxation},
+      {"relaxation_window", Method::kRelaxationWindow},
       {"relaxation+triplet_batch", Method::kRelaxationThenBatch}};
   const std::pair<const char*, const char*> files[] = {
       {"intel.g2o", ""}, {"manhattan.g2o", ""}, {"ring.g2o", "ring_ground_truth.g2o"}};
