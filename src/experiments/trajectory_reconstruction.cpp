@@ -133,7 +133,13 @@ std::vector<Pose2> solveOptimised(const ReconstructionRecord& record, const std:
   }
   for (const TripletMeasurement& t : triplets) graph.addTriplet(t);
   for (const HeadingMeasurement& h : headings) graph.addHeading(h);
-  *report = solveTripletBatch(&graph, record.options.embedding);
+  // The extension's leg-length terms and heading-first start read the pose relations; the paper's
+  // objective does not, so they are added only then.
+  const EmbeddingOptions& embedding = record.options.embedding;
+  if (embedding.leg_length_terms || embedding.initialise_from_headings) {
+    for (const PoseRelation& r : relations) graph.addPoseRelation(r);
+  }
+  *report = solveTripletBatch(&graph, embedding);
   std::vector<Pose2> out;
   for (const ViewNode& node : graph.nodes()) out.push_back(node.pose);
   alignPositionGauge(relations, &out);

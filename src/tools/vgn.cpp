@@ -276,12 +276,14 @@ int explore(const std::string& arena_file, const std::string& robot_file, const 
 // The trajectory-reconstruction experiment of §5.1 (Figs 6-7): record the spiral once per seed, evaluate
 // the four conditions, write each seed's folder and a table over the seeds.
 int reconstruct(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
-                std::uint64_t first_seed, int seeds, bool per_relation_sigma, const std::string& out_folder) {
+                std::uint64_t first_seed, int seeds, bool per_relation_sigma, bool extended,
+                const std::string& out_folder) {
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
   vgn::ReconstructionOptions options;
   options.integrator = integratorFromConfig(config_dir);
   options.vision_sigma_from_mean_distance = !per_relation_sigma;
+  if (extended) options.embedding = vgn::poseGraphEmbeddingOptions();  // leg lengths, floor, heading-first
   vgn::makeDirectories(out_folder);
   std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
   std::map<std::string, std::vector<std::pair<double, double>>> per_condition;  // (rigid RMSE, scale)
@@ -420,6 +422,10 @@ int main(int argc, char** argv) {
   bool per_relation_sigma = false;
   rec_cmd->add_flag("--per-relation-sigma", per_relation_sigma,
                     "vision relations' distance sigma from each one's own measured distance, not the mean");
+  std::string reconstruct_objective = "paper";
+  rec_cmd->add_option("--objective", reconstruct_objective,
+                      "paper (eqs 10 + 18) or extended (+ leg lengths, variance floor, heading-first start)")
+      ->check(CLI::IsMember({"paper", "extended"}));
 
   std::string explore_arena;  // default: CONFIG/arenas/cluttered_300x300.yaml
   std::string explore_out = "vgn_explore";
@@ -449,7 +455,7 @@ int main(int argc, char** argv) {
     if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps, objective, init);
     if (*rec_cmd) {
       return reconstruct(reconstruct_arena, catchment_robot, config_dir, reconstruct_seed, reconstruct_seeds,
-                         per_relation_sigma, reconstruct_out);
+                         per_relation_sigma, reconstruct_objective == "extended", reconstruct_out);
     }
     if (*explore_cmd) {
       return explore(explore_arena, catchment_robot, config_dir, explore_seed, explore_max_nodes, explore_max_time,
