@@ -22,6 +22,7 @@
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/experiments/trajectory_reconstruction.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/embedding_init.h"
 #include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
@@ -91,10 +92,11 @@ int render(const std::string& arena_file, const std::string& robot_file, const s
 
 // Relaxation as the only solver: sweeps of eq. 19 started at every node in turn, until a sweep moves
 // the nodes by less than the threshold in total or `max_sweeps` is reached.
-vgn::SolveReport relaxWholeGraph(vgn::ViewGraph* graph, int max_sweeps) {
+vgn::SolveReport relaxWholeGraph(vgn::ViewGraph* graph, int max_sweeps, const vgn::EmbeddingOptions& embedding) {
   vgn::SolveReport report;
   const auto start = std::chrono::steady_clock::now();
   vgn::RelaxationOptions options;
+  options.embedding = embedding;
   options.max_node_updates = 50;
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     double moved = 0.0;
@@ -157,7 +159,9 @@ int optimize(const std::string& in, const std::string& method, const std::string
                                              : "paper (eqs 10 + 18)");
     report = vgn::solveTripletBatch(&graph, options);
   } else if (method == "triplet-relax") {
-    report = relaxWholeGraph(&graph, max_sweeps);
+    if (init == "headings") vgn::initialiseFromHeadings(&graph, options);  // the sweeps start from there
+    options.leg_length_terms = false;  // the node sweep has no leg terms: print the objective it minimises
+    report = relaxWholeGraph(&graph, max_sweeps, options);
   } else {
     throw vgn::InvalidArgument("--method: expected triplet-relax, triplet-batch or se2, got '" + method + "'");
   }
