@@ -22,6 +22,7 @@
 #include "view_graph_nav/experiments/metrics.h"
 #include "view_graph_nav/experiments/trajectory_reconstruction.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/embedding_init.h"
 #include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
@@ -91,10 +92,11 @@ int render(const std::string& arena_file, const std::string& robot_file, const s
 
 // Relaxation as the only solver: sweeps of eq. 19 started at every node in turn, until a sweep moves
 // the nodes by less than the threshold in total or `max_sweeps` is reached.
-vgn::SolveReport relaxWholeGraph(vgn::ViewGraph* graph, int max_sweeps) {
+vgn::SolveReport relaxWholeGraph(vgn::ViewGraph* graph, int max_sweeps, const vgn::EmbeddingOptions& embedding) {
   vgn::SolveReport report;
   const auto start = std::chrono::steady_clock::now();
   vgn::RelaxationOptions options;
+  options.embedding = embedding;
   options.max_node_updates = 50;
   for (int sweep = 0; sweep < max_sweeps; ++sweep) {
     double moved = 0.0;
@@ -157,7 +159,9 @@ int optimize(const std::string& in, const std::string& method, const std::string
                                              : "paper (eqs 10 + 18)");
     report = vgn::solveTripletBatch(&graph, options);
   } else if (method == "triplet-relax") {
-    report = relaxWholeGraph(&graph, max_sweeps);
+    if (init == "headings") vgn::initialiseFromHeadings(&graph, options);  // the sweeps start from there
+    options.leg_length_terms = false;  // the node sweep has no leg terms: print the objective it minimises
+    report = relaxWholeGraph(&graph, max_sweeps, options);
   } else {
     throw vgn::InvalidArgument("--method: expected triplet-relax, triplet-batch or se2, got '" + method + "'");
   }
@@ -276,12 +280,14 @@ int explore(const std::string& arena_file, const std::string& robot_file, const 
 // The trajectory-reconstruction experiment of §5.1 (Figs 6-7): record the spiral once per seed, evaluate
 // the four conditions, write each seed's folder and a table over the seeds.
 int reconstruct(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
-                std::uint64_t first_seed, int seeds, bool per_relation_sigma, const std::string& out_folder) {
+                std::uint64_t first_seed, int seeds, bool per_relation_sigma, bool extended,
+                const std::string& out_folder) {
   const vgn::Arena arena = vgn::loadArena(arena_file);
   const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
   vgn::ReconstructionOptions options;
   options.integrator = integratorFromConfig(config_dir);
   options.vision_sigma_from_mean_distance = !per_relation_sigma;
+  if (extended) options.embedding = vgn::poseGraphEmbeddingOptions();  // leg lengths, floor, heading-first
   vgn::makeDirectories(out_folder);
   std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
   std::map<std::string, std::vector<std::pair<double, double>>> per_condition;  // (rigid RMSE, scale)
@@ -420,6 +426,10 @@ int main(int argc, char** argv) {
   bool per_relation_sigma = false;
   rec_cmd->add_flag("--per-relation-sigma", per_relation_sigma,
                     "vision relations' distance sigma from each one's own measured distance, not the mean");
+  std::string reconstruct_objective = "paper";
+  rec_cmd->add_option("--objective", reconstruct_objective,
+                      "paper (eqs 10 + 18) or extended (+ leg lengths, variance floor, heading-first start)")
+      ->check(CLI::IsMember({"paper", "extended"}));
 
   std::string explore_arena;  // default: CONFIG/arenas/cluttered_300x300.yaml
   std::string explore_out = "vgn_explore";
@@ -449,7 +459,7 @@ int main(int argc, char** argv) {
     if (*opt) return optimize(in_file, method, out, truth_file, max_sweeps, objective, init);
     if (*rec_cmd) {
       return reconstruct(reconstruct_arena, catchment_robot, config_dir, reconstruct_seed, reconstruct_seeds,
-                         per_relation_sigma, reconstruct_out);
+                         per_relation_sigma, reconstruct_objective == "extended", reconstruct_out);
     }
     if (*explore_cmd) {
       return explore(explore_arena, catchment_robot, config_dir, explore_seed, explore_max_nodes, explore_max_time,
