@@ -92,6 +92,7 @@ vgn_add_layer(graph
 vgn_add_layer(exploration
   SOURCES
     src/exploration/exploration_options.cpp src/exploration/exploration_planner.cpp src/exploration/open_angle.cpp
+    src/exploration/route_follower.cpp src/exploration/route_planner.cpp
   DEPENDS core robot vision motion graph)
 vgn_add_layer(sim
   SOURCES
@@ -102,7 +103,7 @@ vgn_add_layer(sim
 vgn_add_layer(experiments
   SOURCES
     src/experiments/catchment.cpp src/experiments/exploration_results.cpp src/experiments/exploration_run.cpp
-    src/experiments/figures.cpp src/experiments/homing_trial.cpp
+    src/experiments/figures.cpp src/experiments/homing_trial.cpp src/experiments/in_process_rig.cpp
     src/experiments/metrics.cpp src/experiments/spiral.cpp src/experiments/spiral_run.cpp
     src/experiments/reconstruction_results.cpp src/experiments/trajectory_io.cpp
     src/experiments/trajectory_reconstruction.cpp
@@ -173,7 +174,7 @@ if(CATKIN_ENABLE_TESTING)
     embedding embedding_costs graph_mapper pose_graph relaxation synthetic_graph view_graph view_graph_io)
   set(VGN_UNIT_TESTS_sim
     arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
-  set(VGN_UNIT_TESTS_exploration exploration_planner open_angle)
+  set(VGN_UNIT_TESTS_exploration exploration_planner open_angle route_follower route_planner)
   set(VGN_UNIT_TESTS_experiments
     catchment exploration_run figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
   set(VGN_UNIT_TESTS_ros configuration_files)

@@ -133,6 +133,7 @@ struct HomeResult {
   bool success = false;
   double heading_offset_rad = 0.0;  // υ at the goal (eq. 15), on success
   std::string reason;               // the Home action's reason on failure
+  int avoidance_episodes = 0;       // obstacle-avoidance episodes during the trial (0 when unknown)
 };
 
 struct ExplorationStatus {
