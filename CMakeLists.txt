@@ -105,7 +105,8 @@ vgn_add_layer(experiments
     src/experiments/catchment.cpp src/experiments/exploration_results.cpp src/experiments/exploration_run.cpp
     src/experiments/figures.cpp src/experiments/homing_trial.cpp src/experiments/in_process_rig.cpp
     src/experiments/metrics.cpp src/experiments/spiral.cpp src/experiments/spiral_run.cpp
-    src/experiments/reconstruction_results.cpp src/experiments/trajectory_io.cpp
+    src/experiments/reconstruction_results.cpp src/experiments/route_results.cpp src/experiments/route_run.cpp
+    src/experiments/trajectory_io.cpp
     src/experiments/trajectory_reconstruction.cpp
   DEPENDS core robot vision motion graph exploration sim
   PUBLIC_LIBS opencv_core

@@ -19,6 +19,20 @@ get_graph_service: get_graph
 localize_service: localize
 recalibrate_service: recalibrate
 optimize_service: optimize
+navigate_timeout_s: 3600.0     # sim time per navigate goal, then it ends with time_limit
+# The navigate action's route planner and follower and the routes of `vgn routes` (paper §5.2, Figs 10-11).
+routes:
+  max_shortcut_distance_m: 0.6     # shortcuts (Fig. 10c) link nodes at most this far apart (blind legs)
+  shortcut_links: all              # nearest: one link per added node (the paper's letter); all: every pair within
+  leg_variance_per_m_m2: 0.0001    # predicted position variance of a leg of length L: a*L + b*L^2 ...
+  leg_variance_per_m2: 0.01        # ... b (heading uncertainty at the leg's start)
+  variance_weight_per_m: 25.0      # leg weight = L + this * predicted variance
+  max_goal_distance_m: 0.3         # a goal position farther than this from every node is off the map
+  max_replans: 6                   # replans after avoidance or failed legs, then replan_limit
+  max_localize_attempts: 4         # homing trials to re-localise after a failed leg, then lost
+  localize_similarity: 0.85        # d_corr a localisation candidate must reach (else the nearest node)
+  localize_radius_m: 0.2           # first localisation region around the estimate (doubles every attempt)
+  localize_mahalanobis2: 5.99
 planner:
   # route learning (paper §4; notes §6/§7)
   min_node_distance_m: 0.12        # d_min

@@ -39,6 +39,9 @@ void RoutePlannerOptions::validate() const {
   requireNonNegative(kWhere, "leg_variance_per_m2", leg_variance_per_m2);
   requireNonNegative(kWhere, "variance_weight_per_m", variance_weight_per_m);
   requirePositive(kWhere, "max_goal_distance_m", max_goal_distance_m);
+  if (shortcut_links != "nearest" && shortcut_links != "all") {
+    throwExpected(kWhere, "shortcut_links", "nearest or all", "'" + shortcut_links + "'");
+  }
   requireAtLeast(kWhere, "max_replans", max_replans, 0);
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
   if (!(localize_similarity >= -1.0 && localize_similarity <= 1.0)) {
@@ -49,11 +52,12 @@ void RoutePlannerOptions::validate() const {
 }
 
 RoutePlannerOptions parseRoutePlannerOptions(const YamlReader& r) {
-  r.rejectUnknownKeys({"max_shortcut_distance_m", "leg_variance_per_m_m2", "leg_variance_per_m2",
+  r.rejectUnknownKeys({"max_shortcut_distance_m", "shortcut_links", "leg_variance_per_m_m2", "leg_variance_per_m2",
                        "variance_weight_per_m", "max_goal_distance_m", "max_replans", "max_localize_attempts",
                        "localize_similarity", "localize_radius_m", "localize_mahalanobis2"});
   RoutePlannerOptions o;
   o.max_shortcut_distance_m = r.positiveDouble("max_shortcut_distance_m", o.max_shortcut_distance_m);
+  o.shortcut_links = r.optionalString("shortcut_links", o.shortcut_links);
   o.leg_variance_per_m_m2 = r.nonNegativeDouble("leg_variance_per_m_m2", o.leg_variance_per_m_m2);
   o.leg_variance_per_m2 = r.nonNegativeDouble("leg_variance_per_m2", o.leg_variance_per_m2);
   o.variance_weight_per_m = r.nonNegativeDouble("variance_weight_per_m", o.variance_weight_per_m);
@@ -127,6 +131,20 @@ RouteGraph buildRouteGraph(const ViewGraph& g, NodeId start, NodeId target, cons
     const NodeId c = next->first;
     rg.links.push_back({c, next->second.second, true, next->second.first});
     addCluster(c);
+  }
+  if (options.shortcut_links == "all") {
+    // Every pair of reached nodes within the shortcut distance, beyond the nearest-neighbour links.
+    std::set<NodePair> linked;
+    for (const RouteLink& l : rg.links) linked.insert(nodePair(l.a, l.b));
+    const std::vector<NodeId> reached(rg.nodes.begin(), rg.nodes.end());
+    for (std::size_t i = 0; i < reached.size(); ++i) {
+      for (std::size_t j = i + 1; j < reached.size(); ++j) {
+        const NodePair pair = nodePair(reached[i], reached[j]);
+        if (linked.count(pair) != 0 || blocked.count(pair) != 0) continue;
+        const double d = (positionOf(g, reached[i]) - positionOf(g, reached[j])).norm();
+        if (d <= options.max_shortcut_distance_m) rg.links.push_back({pair.first, pair.second, true, d});
+      }
+    }
   }
   return rg;
 }

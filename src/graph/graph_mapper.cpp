@@ -116,9 +116,10 @@ SolveReport GraphMapper::optimize(const std::string& method) {
 
 void GraphMapper::save(const std::string& path) const { saveViewGraph(graph_, path); }
 
-void GraphMapper::load(const std::string& path) {
-  ViewGraph loaded = loadViewGraph(path);  // throws before anything changes
-  graph_ = std::move(loaded);
+void GraphMapper::load(const std::string& path) { setGraph(loadViewGraph(path)); }  // throws before anything changes
+
+void GraphMapper::setGraph(ViewGraph graph) {
+  graph_ = std::move(graph);
   reference_ = -1;
   if (graph_.nodeCount() > 0) setReference(graph_.nodeCount() - 1);
 }

@@ -7,13 +7,14 @@ namespace vgn {
 
 ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"planner", "motion_model", "seed", "settle_s", "move_timeout_s", "home_timeout_s",
+  r.rejectUnknownKeys(withNodeKeys({"planner", "routes", "motion_model", "seed", "settle_s", "move_timeout_s", "home_timeout_s",
                                     "snapshot_timeout_s", "service_wait_s", "state_rate_hz", "coverage_radius_m",
                                     "coverage_cell_m", "map_frame", "add_node_service", "add_relation_service",
                                     "mark_edge_service", "get_graph_service", "localize_service",
-                                    "recalibrate_service", "optimize_service"}));
+                                    "recalibrate_service", "optimize_service", "navigate_timeout_s"}));
   ExplorerNodeOptions o;
   if (r.has("planner")) o.planner = parseExplorationOptions(r.child("planner"));
+  if (r.has("routes")) o.routes = parseRoutePlannerOptions(r.child("routes"));
   if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &o.planner.relative_integrator);
   o.seed = r.seed("seed", o.seed);
   o.settle_s = r.nonNegativeDouble("settle_s", o.settle_s);
@@ -24,6 +25,7 @@ ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::
   o.state_rate_hz = r.positiveDouble("state_rate_hz", o.state_rate_hz);
   o.coverage_radius_m = r.positiveDouble("coverage_radius_m", o.coverage_radius_m);
   o.coverage_cell_m = r.positiveDouble("coverage_cell_m", o.coverage_cell_m);
+  o.navigate_timeout_s = r.positiveDouble("navigate_timeout_s", o.navigate_timeout_s);
   o.map_frame = r.optionalString("map_frame", o.map_frame);
   o.add_node_service = r.optionalString("add_node_service", o.add_node_service);
   o.add_relation_service = r.optionalString("add_relation_service", o.add_relation_service);

@@ -20,6 +20,8 @@
 #include "view_graph_nav/experiments/exploration_run.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/experiments/metrics.h"
+#include "view_graph_nav/experiments/route_run.h"
+#include "view_graph_nav/experiments/trajectory_io.h"
 #include "view_graph_nav/experiments/trajectory_reconstruction.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/relaxation.h"
@@ -260,6 +262,42 @@ int explore(const std::string& arena_file, const std::string& robot_file, const 
   return 0;
 }
 
+// Route following with shortcuts (§5.2, Figs 10b-c, 11): explore first (or load a graph saved by `vgn
+// explore`, with its nodes_truth.tum beside it for the evaluation), then routes from the centre node to
+// `targets` seeded random nodes.
+int routes(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
+           std::uint64_t seed, const std::string& graph_file, int targets, const std::string& out_folder) {
+  const vgn::Arena arena = vgn::loadArena(arena_file);
+  const vgn::RobotDescription robot = vgn::loadRobotDescription(robot_file);
+  vgn::RouteRunOptions options = vgn::loadRouteRunOptions(config_dir);
+  if (targets > 0) options.targets = targets;
+  vgn::ViewGraph graph;
+  std::vector<vgn::Pose2> truth;
+  if (graph_file.empty()) {
+    const vgn::ExplorationRecord e = vgn::runExploration(arena, robot, arena.start, options.run, seed);
+    const vgn::ExplorationSummary es = vgn::summarizeExploration(e, robot.drive.body_radius_m);
+    vgn::writeExplorationResults(e, es, out_folder + "/exploration");
+    std::printf("routes: explored %d nodes (coverage %.3f, end: %s), wrote %s/exploration\n", es.nodes, es.coverage,
+                es.end_reason.c_str(), out_folder.c_str());
+    graph = e.graph;
+    truth = e.node_truth;
+  } else {
+    graph = vgn::loadViewGraph(graph_file);
+    const std::string truth_file = (std::filesystem::path(graph_file).parent_path() / "nodes_truth.tum").string();
+    for (const vgn::StampedPose& p : vgn::parseTum(vgn::readFile(truth_file), truth_file)) truth.push_back(p.pose);
+  }
+  const vgn::RoutesRecord record = vgn::runRoutes(arena, robot, graph, truth, options, seed);
+  const vgn::RoutesSummary s = vgn::summarizeRoutes(record);
+  vgn::writeRouteResults(record, s, out_folder);
+  std::printf("routes: %d/%d arrived (success rate %.2f), final distance median %.1f cm (max %.1f), path-length ratio "
+              "median %.2f (max %.2f), %d replans, %d failed legs, skeleton %d nodes, %d shortcuts, wall %.1f s\n",
+              s.successes, s.routes, s.success_rate, s.final_distance_median_cm, s.final_distance_max_cm,
+              s.path_length_ratio_median, s.path_length_ratio_max, s.replans, s.failed_legs, s.skeleton_nodes,
+              s.shortcuts, s.wall_time_s);
+  std::printf("wrote %s (summary.yaml, routes.csv, fig10b.png, fig10c.png, fig11.png)\n", out_folder.c_str());
+  return 0;
+}
+
 // The trajectory-reconstruction experiment of §5.1 (Figs 6-7): record the spiral once per seed, evaluate
 // the four conditions, write each seed's folder and a table over the seeds.
 int reconstruct(const std::string& arena_file, const std::string& robot_file, const std::string& config_dir,
@@ -416,11 +454,28 @@ int main(int argc, char** argv) {
   explore_cmd->add_option("--max-time-s", explore_max_time, "sim-time budget in s (0 = none; default: explorer.yaml)");
   explore_cmd->add_option("--out", explore_out, "result folder");
 
+  std::string routes_arena;  // default: CONFIG/arenas/cluttered_300x300.yaml
+  std::string routes_out = "vgn_routes";
+  std::string routes_graph;
+  std::uint64_t routes_seed = 1;
+  int routes_targets = 0;
+  auto* routes_cmd = app.add_subcommand("routes", "route following with shortcuts of section 5.2 (Figs 10b, 10c, 11)");
+  routes_cmd->add_option("--arena", routes_arena, "arena YAML file (default: CONFIG/arenas/cluttered_300x300.yaml)");
+  routes_cmd->add_option("--robot", catchment_robot, "robot description YAML file (default: CONFIG/robot.yaml)");
+  routes_cmd->add_option("--config", config_dir, "CONFIG: folder with explorer.yaml (section routes) and the others")
+      ->capture_default_str();
+  routes_cmd->add_option("--seed", routes_seed, "seed of the run (exploration, targets, simulation)");
+  routes_cmd->add_option("--graph", routes_graph,
+                         "graph.yaml of vgn explore (nodes_truth.tum beside it); default: explore first");
+  routes_cmd->add_option("--targets", routes_targets, "number of random target nodes (default 10)");
+  routes_cmd->add_option("--out", routes_out, "result folder");
+
   CLI11_PARSE(app, argc, argv);
   if (catchment_robot.empty()) catchment_robot = config_dir + "/robot.yaml";
   if (catchment_arena.empty()) catchment_arena = config_dir + "/arenas/cluttered_300x300.yaml";
   if (reconstruct_arena.empty()) reconstruct_arena = config_dir + "/arenas/toyhouses_140x120.yaml";
   if (explore_arena.empty()) explore_arena = config_dir + "/arenas/cluttered_300x300.yaml";
+  if (routes_arena.empty()) routes_arena = config_dir + "/arenas/cluttered_300x300.yaml";
   try {
     if (*check) return checkArena(arena_path, robot_radius);
     if (*generate) return generateArena(gen, seed, out);
@@ -433,6 +488,9 @@ int main(int argc, char** argv) {
     if (*explore_cmd) {
       return explore(explore_arena, catchment_robot, config_dir, explore_seed, explore_max_nodes, explore_max_time,
                      explore_out);
+    }
+    if (*routes_cmd) {
+      return routes(routes_arena, catchment_robot, config_dir, routes_seed, routes_graph, routes_targets, routes_out);
     }
     if (*catch_cmd) {
       return catchment(catchment_arena, catchment_robot, config_dir, place, places, catchment_seed, grid_spacing,

@@ -27,6 +27,7 @@ void linkCluster(ViewGraph* g, NodeId first) {
 
 RoutePlannerOptions options(double max_shortcut = 0.6) {
   RoutePlannerOptions o;
+  o.shortcut_links = "nearest";  // the sentence's letter; "all" has its own test
   o.max_shortcut_distance_m = max_shortcut;
   return o;
 }
@@ -134,6 +135,26 @@ TEST(Shortcuts, TheResultDependsOnTheStart) {
   EXPECT_EQ(linkOf3(6), 4);
 }
 
+TEST(Shortcuts, AllLinksWithinTheDistanceKeepTheReachedSetAndAddDirectLegs) {
+  // A winding learned chain 0-1-2-3 (a U); 0 and 3 are 0.3 m apart but 0.9 m along the chain.
+  ViewGraph g = graphAt({{0, 0}, {0, 0.3}, {0.3, 0.3}, {0.3, 0}, {2.0, 0}});
+  for (NodeId i = 0; i < 3; ++i) g.setEdge(i, i + 1, EdgeKind::kTraversable);
+  g.addDeadEnd(1, 0.0);
+  g.addDeadEnd(2, 0.0);
+  const RouteGraph nearest = buildRouteGraph(g, 0, -1, options());
+  RoutePlannerOptions all = options();
+  all.shortcut_links = "all";
+  const RouteGraph every = buildRouteGraph(g, 0, -1, all);
+  EXPECT_EQ(nearest.nodes, every.nodes);
+  EXPECT_EQ(every.nodes.count(4), 0u);  // 1.7 m away: unreachable in both
+  EXPECT_EQ(planRoute(g, 0, 3, options()).nodes, (std::vector<NodeId>{0, 1, 2, 3}));
+  const RoutePlan direct = planRoute(g, 0, 3, all);
+  EXPECT_EQ(direct.nodes, (std::vector<NodeId>{0, 3}));
+  EXPECT_EQ(direct.shortcut, (std::vector<bool>{true}));
+  // A blocked pair is not linked again.
+  EXPECT_EQ(planRoute(g, 0, 3, all, {nodePair(0, 3)}).nodes.size(), 3u);  // 0 -> 2 -> 3 (0.42 + 0.3)
+}
+
 TEST(Planner, VariancePenaltyPrefersRecalibrationOnLongLegs) {
   // A learned 1 m edge 0-1 and a two-leg way through node 2, 2 % longer: by length alone the direct leg
   // wins; with the variance penalty (quadratic in the leg length) the way with a recalibration wins.
@@ -205,6 +226,9 @@ TEST(RoutePlannerOptions, ParserRefusesUnknownKeysAndInvalidValues) {
   RoutePlannerOptions bad;
   bad.localize_similarity = 2.0;
   EXPECT_THROW(bad.validate(), InvalidArgument);
+  RoutePlannerOptions links;
+  links.shortcut_links = "some";
+  EXPECT_THROW(links.validate(), InvalidArgument);
 }
 
 }  // namespace

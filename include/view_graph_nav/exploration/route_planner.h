@@ -18,6 +18,11 @@
 // A node in a cluster farther than the maximum shortcut distance from everything grown so far stays
 // unreachable (the planner says so). Each added node gets exactly one shortcut: to its nearest neighbour
 // in R at the time it is added (Prim's order, so that link is also the shortest one available).
+// With shortcut_links = "all" (the default) every pair of nodes of R within the maximum shortcut distance
+// is linked as well: the reached set is the same, but routes are no longer bound to the tree of
+// nearest-neighbour links and the exploration's winding learned edges. On the learned graphs of the
+// cluttered 9 m² arena nearly every node has a dead end, the skeleton is one large cluster and the
+// letter's single links leave routes 3-10x longer than the shortest path (README, "Route following").
 //
 // Weights: metric length L plus a penalty that grows with the leg's predicted position variance
 // σ²(L) = a·L + b·L² (a: translation noise, b: heading uncertainty at the leg's start), i.e.
@@ -40,6 +45,10 @@ namespace vgn {
 
 struct RoutePlannerOptions {
   double max_shortcut_distance_m = 0.6;
+  // "nearest": each node added by the growth gets one shortcut, to its nearest reached node (the
+  // sentence's letter); "all": in addition every pair of reached nodes within max_shortcut_distance_m is
+  // linked (same reached set; see the top).
+  std::string shortcut_links = "all";
   double leg_variance_per_m_m2 = 1e-4;   // a: m² of position variance per metre of blind leg
   double leg_variance_per_m2 = 0.01;     // b: m² per m² (heading uncertainty ≈ 5.7° at the leg's start)
   double variance_weight_per_m = 25.0;   // cost in metres per m² of predicted variance

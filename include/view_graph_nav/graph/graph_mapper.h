@@ -54,6 +54,8 @@ class GraphMapper {
   // Replaces the graph with the file's; on a refused file (ConfigError) or an unreadable one (IoError) the
   // current graph stays.
   void load(const std::string& path);
+  // Replaces the graph (as load does, from memory); the last node becomes the reference.
+  void setGraph(ViewGraph graph);
 
   // Recalibrates at node `node` as recorded: the robot stood at the node's odometry pose with the
   // node's recording heading.

@@ -10,11 +10,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include "view_graph_nav/exploration/exploration_planner.h"
+#include "view_graph_nav/exploration/route_planner.h"
 
 namespace vgn {
 
 struct ExplorerNodeOptions {
   ExplorationOptions planner;        // planner.relative_integrator from the motion_model section
+  RoutePlannerOptions routes;        // the navigate action's route planner and follower (section `routes`)
+  double navigate_timeout_s = 3600.0;  // sim time per navigate goal, then it ends (time_limit)
   std::uint64_t seed = 4;            // the planner's random exploration steps
   double settle_s = 0.3;             // after a move or homing trial, before the view counts (sim time)
   double move_timeout_s = 120.0;     // sim time per move goal (then cancelled: a failed move)
@@ -35,6 +38,7 @@ struct ExplorerNodeOptions {
 };
 
 // Keys: the fields above (seed, settle_s, …, *_service), planner: {the keys of parseExplorationOptions},
+// routes: {the keys of parseRoutePlannerOptions},
 // motion_model: {alpha1..alpha4, segment_length_m, segment_angle_deg} (other keys there are ignored, so
 // the odometry node's YAML can be loaded into it). Throws ConfigError naming the first offending key.
 ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::string& source);
