@@ -27,7 +27,7 @@ add_message_files(FILES
 add_service_files(FILES
   AddNode.srv AddRelation.srv GetGraph.srv GraphFile.srv Localize.srv MarkEdge.srv Optimize.srv Recalibrate.srv
   SetPose.srv)
-add_action_files(FILES Explore.action Home.action Move.action)
+add_action_files(FILES Explore.action Home.action Move.action Navigate.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
 # One library per layer (DESIGN.md, "Layers"), each linked only to the layers before it; Box2D, Ceres and
@@ -143,7 +143,7 @@ foreach(node ${VGN_NODES})
   target_compile_options(${node} PRIVATE ${VGN_WARNINGS})
 endforeach()
 # The explorer talks to graph_mapper through the planner's MapperClient interface.
-target_sources(view_graph_nav_explorer_node PRIVATE src/ros/ros_mapper_client.cpp)
+target_sources(view_graph_nav_explorer_node PRIVATE src/ros/ros_mapper_client.cpp src/ros/explorer_navigate.cpp)
 
 add_executable(vgn src/tools/vgn.cpp)
 target_link_libraries(vgn view_graph_nav_experiments CLI11::CLI11)

@@ -137,6 +137,11 @@ void writeRouteResults(const RoutesRecord& r, const RoutesSummary& s, const std:
         << joined(route.status.planned_route, " ") << ',' << replanned << '\n';
   }
   writeFileAtomically(folder + "/routes.csv", csv.str());
+  std::string events = "route,t_s,event,node,detail\n";
+  for (std::size_t i = 0; i < r.routes.size(); ++i) {
+    for (const std::string& e : r.routes[i].events) events += std::to_string(i) + "," + e + "\n";
+  }
+  writeFileAtomically(folder + "/events.csv", events);
 
   // Fig. 10b: the skeleton graph (nodes at their true positions).
   std::vector<Eigen::Vector2d> all, skeleton;

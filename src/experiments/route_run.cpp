@@ -180,6 +180,11 @@ RoutesRecord runRoutes(const Arena& arena, const RobotDescription& robot, const 
     follower.start(t0, {target, std::nullopt}, record.start, rig.odometry.pose());
     ExecutorHooks hooks;
     hooks.sample = [&](double) { route.trajectory.push_back(rig.sim.pose().position()); };
+    hooks.event = [&](double t, const std::string& what, const ExplorationRequest& request, const std::string& detail) {
+      std::string d = detail;
+      std::replace(d.begin(), d.end(), ',', ';');
+      route.events.push_back(formatNumber(t - t0) + "," + what + "," + std::to_string(request.node) + "," + d);
+    };
     hooks.sample(t0);
     const long max_steps = rig.sim.steps() + std::lround(options.max_route_time_s / rig.sim_options.step_s);
     const bool done = executeRequests(rig, follower, max_steps, hooks, &route.driven_m);

@@ -57,7 +57,8 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
       mapper_(serviceNames(options), options.service_wait_s),
       planner_(options.planner, &mapper_, options.seed),
       move_(nh, "move", true),
-      home_(nh, "home", true) {
+      home_(nh, "home", true),
+      follower_(options.routes, &mapper_) {
   odom_sub_ = nh_.subscribe("odom", 200, &ExplorerNode::onOdometry, this);
   snapshot_sub_ = nh_.subscribe("snapshot", 5, &ExplorerNode::onSnapshot, this);
   ir_sub_ = nh_.subscribe("ir", 10, &ExplorerNode::onIr, this);
@@ -67,6 +68,10 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
   server_ = std::make_unique<actionlib::SimpleActionServer<view_graph_nav::ExploreAction>>(
       nh_, "explore", [this](const view_graph_nav::ExploreGoalConstPtr& goal) { execute(goal); }, false);
   server_->start();
+  replanned_pub_ = nh_.advertise<nav_msgs::Path>("route_replanned", 1, /*latch=*/true);
+  navigate_server_ = std::make_unique<actionlib::SimpleActionServer<view_graph_nav::NavigateAction>>(
+      nh_, "navigate", [this](const view_graph_nav::NavigateGoalConstPtr& goal) { executeNavigate(goal); }, false);
+  navigate_server_->start();
   std_msgs::String idle;
   idle.data = "idle: waiting for an explore goal";
   state_pub_.publish(idle);
@@ -75,6 +80,8 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
 }
 
 ExplorerNode::~ExplorerNode() = default;
+
+void ExplorerNode::cancelHomeIfRunning() { cancelAndWait(home_); }
 
 void ExplorerNode::onOdometry(const nav_msgs::Odometry& msg) {
   StampedOdometry o;
@@ -113,7 +120,7 @@ bool ExplorerNode::tick(Outcome* why) {
     *why = Outcome::kShutdown;
     return false;
   }
-  if (server_->isPreemptRequested()) {
+  if (server_->isPreemptRequested() || navigate_server_->isPreemptRequested()) {
     *why = Outcome::kPaused;
     return false;
   }
@@ -135,7 +142,11 @@ std::optional<ExplorerNode::StampedOdometry> ExplorerNode::drainOdometry() {
   if (ir) planner_.onProximity(*ir);
   for (const StampedOdometry& o : queued) {
     try {
-      planner_.onOdometry(o.t_s, o.pose, o.covariance);
+      if (navigating_) {
+        follower_.onOdometry(o.t_s, o.pose, o.covariance);
+      } else {
+        planner_.onOdometry(o.t_s, o.pose, o.covariance);
+      }
     } catch (const std::exception& e) {
       ROS_WARN_THROTTLE(5.0, "explorer: odometry refused by the planner: %s", e.what());
     }
@@ -269,7 +280,11 @@ ExplorerNode::Outcome ExplorerNode::runHome(const ExplorationRequest& request, H
       cancelAndWait(home_);
       break;
     }
-    publishState(false);
+    if (navigating_) {
+      publishNavigation(false);
+    } else {
+      publishState(false);
+    }
   }
   drainOdometry();
   const auto r = home_.getResult();
@@ -380,6 +395,11 @@ view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::Explor
 
 void ExplorerNode::execute(const view_graph_nav::ExploreGoalConstPtr& goal) {
   view_graph_nav::ExploreResult r;
+  if (busy_.exchange(true)) {
+    ROS_WARN("explorer: explore goal refused: a navigate goal runs");
+    server_->setAborted(result(false, "busy"), "busy");
+    return;
+  }
   try {
     r = explore(*goal);
   } catch (const std::exception& e) {
@@ -393,6 +413,7 @@ void ExplorerNode::execute(const view_graph_nav::ExploreGoalConstPtr& goal) {
     exploring_ = false;
     odometry_.clear();
   }
+  busy_ = false;
   publishState(false);
   std_msgs::String state;
   state.data = "idle (" + r.end_reason + "): " + std::to_string(r.nodes) + " nodes, " + std::to_string(r.edges) +

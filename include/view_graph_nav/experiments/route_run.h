@@ -46,6 +46,7 @@ struct RouteRecord {
   double shortest_m = 0.0;        // shortest collision-free path of the robot's disc (0: none found)
   double sim_time_s = 0.0;
   std::vector<Eigen::Vector2d> trajectory;  // true positions (world frame)
+  std::vector<std::string> events;          // "t_s,event,node,detail", t since the route's start
 };
 
 struct RoutesRecord {
@@ -92,7 +93,7 @@ struct RoutesSummary {
 
 RoutesSummary summarizeRoutes(const RoutesRecord& record);
 
-// summary.yaml, routes.csv, fig10b.png (skeleton), fig10c.png (route graph and all routes), fig11.png (two
+// summary.yaml, routes.csv, events.csv (route,t_s,event,node,detail), fig10b.png (skeleton), fig10c.png (route graph and all routes), fig11.png (two
 // routes in detail: planned nodes, replanned nodes, the driven trajectory).
 void writeRouteResults(const RoutesRecord& record, const RoutesSummary& summary, const std::string& folder);
 

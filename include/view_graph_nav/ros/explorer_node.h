@@ -5,12 +5,17 @@
 // trial is cancelled and the robot stops); a new goal resumes from the mapper's current graph, also
 // after load_graph (the planner re-localises on it). Publishes `route` (nav_msgs/Path in map), `~state`
 // (one line) and `~focus_region` (an ellipse marker) for rviz. See the README for the interface.
+// The `navigate` action (explorer_navigate.cpp) follows a route on the learned graph with the
+// RouteFollower (exploration/route_follower.h), through the same actions and services; it publishes the
+// first plan on `route` and the current replanned route on `route_replanned`. One goal of either action
+// runs at a time: the other is refused with `busy`.
 //
 // Threads: the action's execute callback runs the whole exploration loop and is the only caller of the
 // planner and the mapper client; the subscriber callbacks (an AsyncSpinner in main) only queue odometry
 // and keep the latest snapshot.
 #pragma once
 
+#include <atomic>
 #include <condition_variable>
 #include <deque>
 #include <memory>
@@ -27,8 +32,10 @@
 #include "view_graph_nav/HomeAction.h"
 #include "view_graph_nav/IrReadings.h"
 #include "view_graph_nav/MoveAction.h"
+#include "view_graph_nav/NavigateAction.h"
 #include "view_graph_nav/Snapshot.h"
 #include "view_graph_nav/exploration/exploration_planner.h"
+#include "view_graph_nav/exploration/route_follower.h"
 #include "view_graph_nav/ros/explorer_options.h"
 #include "view_graph_nav/ros/ros_mapper_client.h"
 
@@ -74,6 +81,13 @@ class ExplorerNode {
   bool tick(Outcome* why);
 
   void publishState(bool feedback);
+
+  // The navigate action (explorer_navigate.cpp).
+  void executeNavigate(const view_graph_nav::NavigateGoalConstPtr& goal);
+  view_graph_nav::NavigateResult navigate(const view_graph_nav::NavigateGoal& goal);
+  view_graph_nav::NavigateResult navigateResult(const std::string& reason) const;
+  void publishNavigation(bool feedback);
+  void cancelHomeIfRunning();
   view_graph_nav::ExploreResult result(bool success, const std::string& end_reason) const;
 
   ExplorerNodeOptions options_;
@@ -90,6 +104,11 @@ class ExplorerNode {
   actionlib::SimpleActionClient<view_graph_nav::MoveAction> move_;
   actionlib::SimpleActionClient<view_graph_nav::HomeAction> home_;
   std::unique_ptr<actionlib::SimpleActionServer<view_graph_nav::ExploreAction>> server_;
+  RouteFollower follower_;
+  ros::Publisher replanned_pub_;
+  std::unique_ptr<actionlib::SimpleActionServer<view_graph_nav::NavigateAction>> navigate_server_;
+  std::atomic<bool> busy_{false};  // an explore or navigate goal runs
+  bool navigating_ = false;        // execute-thread state: odometry goes to the follower
 
   std::mutex mutex_;  // guards the members below, written by the subscriber callbacks
   std::condition_variable changed_;
