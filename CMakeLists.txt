@@ -206,6 +206,8 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper reconstruction_driver)
   add_rostest(test/integration/exploration.test
     DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper explorer)
+  add_rostest(test/integration/navigate.test
+    DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper explorer vgn)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

@@ -9,6 +9,7 @@
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find view_graph_nav)/config/rviz/sim.rviz"/>
   <arg name="mapper" default="true" doc="start graph_mapper (it publishes map → odom)"/>
+  <arg name="graph_file" default="" doc="view-graph file graph_mapper loads at start-up (empty: none)"/>
 
   <include file="$(find view_graph_nav)/launch/sim.launch">
     <arg name="arena" value="$(arg arena)"/>
@@ -29,5 +30,6 @@
 
   <node if="$(arg mapper)" pkg="view_graph_nav" type="graph_mapper" name="graph_mapper" output="screen">
     <rosparam file="$(find view_graph_nav)/config/graph_mapper.yaml" command="load"/>
+    <param name="graph_file" value="$(arg graph_file)"/>
   </node>
 </launch>

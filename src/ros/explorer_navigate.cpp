@@ -99,7 +99,9 @@ view_graph_nav::NavigateResult ExplorerNode::navigate(const view_graph_nav::Navi
   if (why != Outcome::kDone) return stopped(why);
   if (missing) return navigateResult("no_snapshot");
   const std::optional<StampedOdometry> odometry = drainOdometry();
-  NodeId start = goal.start_node >= 0 ? goal.start_node : planner_.status().current_node;
+  NodeId start = goal.start_node >= 0          ? goal.start_node
+                 : navigate_last_node_ >= 0 ? navigate_last_node_
+                                            : planner_.status().current_node;
   if (!mapper_.graph().hasNode(start)) start = -1;
   if (goal.start_node >= 0 && start >= 0) mapper_.recalibrate(start, odometry->pose, 0.0);
   follower_.start(now_s(), target, start, odometry->pose);
@@ -155,6 +157,7 @@ void ExplorerNode::executeNavigate(const view_graph_nav::NavigateGoalConstPtr& g
     r = navigateResult(std::string("error: ") + e.what());
   }
   cancelHomeIfRunning();
+  if (follower_.status().current_node >= 0) navigate_last_node_ = follower_.status().current_node;
   {
     std::lock_guard<std::mutex> lock(mutex_);
     exploring_ = false;

@@ -48,6 +48,10 @@ geometry_msgs::Point point(const Eigen::Vector2d& p, double z = 0.0) {
 
 GraphMapperNode::GraphMapperNode(const GraphMapperNodeOptions& options, ros::NodeHandle nh)
     : options_(options), mapper_(mapperOptions(options)) {
+  if (!options_.graph_file.empty()) {
+    mapper_.load(options_.graph_file);  // ConfigError / IoError end the node with the reason
+    ROS_INFO("graph_mapper: loaded %d nodes from %s", mapper_.graph().nodeCount(), options_.graph_file.c_str());
+  }
   graph_pub_ = nh.advertise<view_graph_nav::ViewGraph>("view_graph", 1, /*latch=*/true);
   markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("view_graph_markers", 1, /*latch=*/true);
   poses_pub_ = nh.advertise<geometry_msgs::PoseArray>("node_poses", 1, /*latch=*/true);

@@ -9,7 +9,7 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   const YamlReader r(node, source);
   r.rejectUnknownKeys(withNodeKeys({"map_frame", "odom_frame", "tf_rate_hz", "tf_future_s", "move_threshold_m",
                                     "total_move_threshold_m", "max_node_updates", "max_iterations",
-                                    "node_marker_size_m"}));
+                                    "node_marker_size_m", "graph_file"}));
   GraphMapperNodeOptions o;
   o.map_frame = r.optionalString("map_frame", o.map_frame);
   o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
@@ -20,6 +20,7 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   o.max_node_updates = r.positiveInt("max_node_updates", o.max_node_updates);
   o.max_iterations = r.positiveInt("max_iterations", o.max_iterations);
   o.node_marker_size_m = r.positiveDouble("node_marker_size_m", o.node_marker_size_m);
+  o.graph_file = r.optionalString("graph_file", o.graph_file);
   return o;
 }
 

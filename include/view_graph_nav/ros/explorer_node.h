@@ -109,6 +109,7 @@ class ExplorerNode {
   std::unique_ptr<actionlib::SimpleActionServer<view_graph_nav::NavigateAction>> navigate_server_;
   std::atomic<bool> busy_{false};  // an explore or navigate goal runs
   bool navigating_ = false;        // execute-thread state: odometry goes to the follower
+  NodeId navigate_last_node_ = -1; // where the last navigate goal left the robot (recalibrated there)
 
   std::mutex mutex_;  // guards the members below, written by the subscriber callbacks
   std::condition_variable changed_;

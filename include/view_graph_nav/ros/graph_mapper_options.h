@@ -19,6 +19,7 @@ struct GraphMapperNodeOptions {
   int max_node_updates = 200;        // relaxation cap per measurement
   int max_iterations = 200;          // batch solver iterations
   double node_marker_size_m = 0.03;
+  std::string graph_file;            // loaded at start-up when not empty (as load_graph; a refused file ends the node)
 };
 
 GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const std::string& source);
