@@ -79,7 +79,9 @@ TEST_F(Follower, FollowsThePlannedLegsAndRecalibratesAtEveryNode) {
 }
 
 TEST_F(Follower, FailedLegRelocalisesAndReplansAroundTheBlockedLink) {
-  RouteFollower f(RoutePlannerOptions{}, &mapper);
+  RoutePlannerOptions nearest;
+  nearest.shortcut_links = "nearest";  // no shortcuts in this one cluster: the detour over learned edges
+  RouteFollower f(nearest, &mapper);
   f.start(t, {3, std::nullopt}, 0, odom);
   // The leg 1 -> 2 fails; the robot is still near 1 (odometry unchanged), re-localises there (d_corr of
   // view(99) is low, so the nearest node by the estimate), and replans 1 -> 0 -> 5 -> 6 -> 2 -> 3.
@@ -90,6 +92,13 @@ TEST_F(Follower, FailedLegRelocalisesAndReplansAroundTheBlockedLink) {
   ASSERT_EQ(f.status().replanned_routes.size(), 1u);
   EXPECT_EQ(f.status().replanned_routes[0], (std::vector<NodeId>{1, 0, 5, 6, 2, 3}));
   EXPECT_EQ(homed, (std::vector<NodeId>{1, 2, 1, 0, 5, 6, 2, 3}));
+  // With every pair within the shortcut distance linked (the default) the replan jumps 1 -> 3 (0.5 m).
+  RouteFollower g(RoutePlannerOptions{}, &mapper);
+  odom = Pose2();
+  g.start(t, {3, std::nullopt}, 0, odom);
+  EXPECT_EQ(drive(&g, {2}).back(), 3);
+  ASSERT_EQ(g.status().replanned_routes.size(), 1u);
+  EXPECT_EQ(g.status().replanned_routes[0], (std::vector<NodeId>{1, 3}));
 }
 
 TEST_F(Follower, AvoidanceOnALegThatArrivesReplansFromTheNode) {
