@@ -29,6 +29,7 @@ routes:
   variance_weight_per_m: 25.0      # leg weight = L + this * predicted variance
   max_goal_distance_m: 0.3         # a goal position farther than this from every node is off the map
   max_replans: 6                   # replans after avoidance or failed legs, then replan_limit
+  failed_leg_sector_deg: 30.0      # a failed leg blocks the shortcuts from its start within this of its bearing
   max_localize_attempts: 4         # homing trials to re-localise after a failed leg, then lost
   localize_similarity: 0.85        # d_corr a localisation candidate must reach (else the nearest node)
   localize_radius_m: 0.2           # first localisation region around the estimate (doubles every attempt)

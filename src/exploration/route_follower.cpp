@@ -1,5 +1,6 @@
 #include "view_graph_nav/exploration/route_follower.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -108,7 +109,9 @@ ExplorationRequest RouteFollower::plan() {
     }
     ++status_.replans;
   }
-  const RoutePlan p = planRoute(mapper_->graph(), from, status_.target_node, options_, blocked_);
+  RoutePlannerOptions o = options_;  // after failed legs, routes keep to driven (learned) edges
+  o.shortcut_cost_factor = options_.shortcut_cost_factor * std::pow(2.0, std::min(status_.failed_legs, 20));
+  const RoutePlan p = planRoute(mapper_->graph(), from, status_.target_node, o, blocked_);
   if (!p.ok) return finish(false, p.reason);
   status_.route = p.nodes;
   status_.route_shortcut = p.shortcut;
@@ -143,6 +146,23 @@ void RouteFollower::arriveAt(NodeId node, double heading_offset_rad) {
   status_.current_node = node;
   last_node_ = node;
   status_.visited.push_back(node);
+}
+
+void RouteFollower::blockSector(NodeId from, NodeId to) {
+  blocked_.insert(nodePair(from, to));
+  const ViewGraph& g = mapper_->graph();
+  const Eigen::Vector2d p = g.node(from).pose.position();
+  const Eigen::Vector2d d = g.node(to).pose.position() - p;
+  const double bearing = std::atan2(d.y(), d.x());
+  const std::vector<NodeId> learned = g.traversableNeighbours(from);
+  for (const ViewNode& n : g.nodes()) {
+    const Eigen::Vector2d e = n.pose.position() - p;
+    if (n.id == from || e.norm() > options_.max_shortcut_distance_m) continue;
+    if (std::find(learned.begin(), learned.end(), n.id) != learned.end()) continue;  // driven before: kept
+    if (std::abs(wrapAngle(std::atan2(e.y(), e.x()) - bearing)) <= options_.failed_leg_sector_rad) {
+      blocked_.insert(nodePair(from, n.id));
+    }
+  }
 }
 
 ExplorationRequest RouteFollower::localize(const Snapshot& view) {
@@ -194,7 +214,7 @@ void RouteFollower::onHomeFinished(double /*t_s*/, const HomeResult& result, con
       return;
     }
     ++status_.failed_legs;
-    if (last_node_ >= 0) blocked_.insert(nodePair(last_node_, to));
+    if (last_node_ >= 0) blockSector(last_node_, to);
     status_.current_node = -1;
     failed_localize_ = {to};
     localize_attempts_ = 0;

@@ -43,17 +43,21 @@ void RoutePlannerOptions::validate() const {
     throwExpected(kWhere, "shortcut_links", "nearest or all", "'" + shortcut_links + "'");
   }
   requireAtLeast(kWhere, "max_replans", max_replans, 0);
+  if (!(failed_leg_sector_rad >= 0.0 && failed_leg_sector_rad <= kPi)) {
+    throwExpected(kWhere, "failed_leg_sector", "an angle in [0, 180] degrees", formatNumber(radToDeg(failed_leg_sector_rad)));
+  }
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
   if (!(localize_similarity >= -1.0 && localize_similarity <= 1.0)) {
     throwExpected(kWhere, "localize_similarity", "a number in [-1, 1]", formatNumber(localize_similarity));
   }
   requirePositive(kWhere, "localize_radius_m", localize_radius_m);
+  requireAtLeast(kWhere, "shortcut_cost_factor", shortcut_cost_factor, "1", 1.0);
   requireNonNegative(kWhere, "localize_mahalanobis2", localize_mahalanobis2);
 }
 
 RoutePlannerOptions parseRoutePlannerOptions(const YamlReader& r) {
   r.rejectUnknownKeys({"max_shortcut_distance_m", "shortcut_links", "leg_variance_per_m_m2", "leg_variance_per_m2",
-                       "variance_weight_per_m", "max_goal_distance_m", "max_replans", "max_localize_attempts",
+                       "variance_weight_per_m", "max_goal_distance_m", "max_replans", "failed_leg_sector_deg", "max_localize_attempts",
                        "localize_similarity", "localize_radius_m", "localize_mahalanobis2"});
   RoutePlannerOptions o;
   o.max_shortcut_distance_m = r.positiveDouble("max_shortcut_distance_m", o.max_shortcut_distance_m);
@@ -63,6 +67,7 @@ RoutePlannerOptions parseRoutePlannerOptions(const YamlReader& r) {
   o.variance_weight_per_m = r.nonNegativeDouble("variance_weight_per_m", o.variance_weight_per_m);
   o.max_goal_distance_m = r.positiveDouble("max_goal_distance_m", o.max_goal_distance_m);
   o.max_replans = r.optionalInt("max_replans", o.max_replans);
+  o.failed_leg_sector_rad = degToRad(r.nonNegativeDouble("failed_leg_sector_deg", radToDeg(o.failed_leg_sector_rad)));
   o.max_localize_attempts = r.positiveInt("max_localize_attempts", o.max_localize_attempts);
   o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
   o.localize_radius_m = r.positiveDouble("localize_radius_m", o.localize_radius_m);
@@ -188,7 +193,7 @@ RoutePlan planRoute(const ViewGraph& g, NodeId start, NodeId target, const Route
     if (d > dist[u]) continue;
     if (u == target) break;
     for (const auto& [v, link] : adj[u]) {
-      const double nd = d + legCost(link->length_m, options);
+      const double nd = d + legCost(link->length_m, options) * (link->shortcut ? options.shortcut_cost_factor : 1.0);
       const auto it = dist.find(v);
       if (it == dist.end() || nd < it->second) {
         dist[v] = nd;

@@ -92,13 +92,16 @@ TEST_F(Follower, FailedLegRelocalisesAndReplansAroundTheBlockedLink) {
   ASSERT_EQ(f.status().replanned_routes.size(), 1u);
   EXPECT_EQ(f.status().replanned_routes[0], (std::vector<NodeId>{1, 0, 5, 6, 2, 3}));
   EXPECT_EQ(homed, (std::vector<NodeId>{1, 2, 1, 0, 5, 6, 2, 3}));
-  // With every pair within the shortcut distance linked (the default) the replan jumps 1 -> 3 (0.5 m).
+  // With every pair within the shortcut distance linked (the default) the replan may take shortcuts, but
+  // not 1 -> 3 (in the failed leg's direction, failed_leg_sector_rad), and after one failed leg they
+  // cost twice their weight: 1 -> 0 (learned), 0 -> 2 (the one shortcut), 2 -> 3 (learned) wins over
+  // 1 -> 6 -> 3 (two shortcuts) and the learned detour.
   RouteFollower g(RoutePlannerOptions{}, &mapper);
   odom = Pose2();
   g.start(t, {3, std::nullopt}, 0, odom);
   EXPECT_EQ(drive(&g, {2}).back(), 3);
   ASSERT_EQ(g.status().replanned_routes.size(), 1u);
-  EXPECT_EQ(g.status().replanned_routes[0], (std::vector<NodeId>{1, 3}));
+  EXPECT_EQ(g.status().replanned_routes[0], (std::vector<NodeId>{1, 0, 2, 3}));
 }
 
 TEST_F(Follower, AvoidanceOnALegThatArrivesReplansFromTheNode) {

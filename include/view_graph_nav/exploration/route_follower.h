@@ -2,8 +2,8 @@
 // (skeleton + shortcuts grown from where the robot stands, route_planner.h), then drive leg by leg —
 // each leg is a combined homing trial (Fig. 2) to the next node's snapshot, started with the metric
 // vector from the embedding — and recalibrate the path integrator at every node reached. After a leg
-// with an obstacle-avoidance episode (it still reached its node) or a failed leg (its link is blocked
-// from then on) the robot re-localises on the map where needed and replans from where it is (Fig. 11b);
+// with an obstacle-avoidance episode (it still reached its node) or a failed leg (its link and the
+// shortcuts from its start in about the same direction are blocked from then on) the robot re-localises on the map where needed and replans from where it is (Fig. 11b);
 // after max_replans replans it gives up with `replan_limit`, after max_localize_attempts failed
 // localisation trials with `lost`. The route ends with `arrived` when the homing trial to the target
 // node succeeds.
@@ -85,6 +85,9 @@ class RouteFollower {
   ExplorationRequest localize(const Snapshot& view);
   ExplorationRequest homeTo(NodeId node, const std::string& description);
   void arriveAt(NodeId node, double heading_offset_rad);
+  // A failed leg from → to: its link, and every shortcut from `from` within failed_leg_sector_rad of its
+  // bearing (the obstacle it met likely blocks them too), are left out from now on; learned edges stay.
+  void blockSector(NodeId from, NodeId to);
 
   RoutePlannerOptions options_;
   MapperClient* mapper_;

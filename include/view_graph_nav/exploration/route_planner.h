@@ -27,7 +27,8 @@
 // Weights: metric length L plus a penalty that grows with the leg's predicted position variance
 // σ²(L) = a·L + b·L² (a: translation noise, b: heading uncertainty at the leg's start), i.e.
 // w(L) = L + variance_weight_per_m · σ²(L); long blind legs cost more than their length, so routes prefer
-// intermediate nodes where the path integrator is recalibrated.
+// intermediate nodes where the path integrator is recalibrated. Shortcut weights are multiplied by
+// shortcut_cost_factor (≥ 1).
 #pragma once
 
 #include <optional>
@@ -38,6 +39,7 @@
 
 #include <Eigen/Core>
 
+#include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/graph/view_graph.h"
 
@@ -54,6 +56,12 @@ struct RoutePlannerOptions {
   double variance_weight_per_m = 25.0;   // cost in metres per m² of predicted variance
   double max_goal_distance_m = 0.3;      // a goal position farther than this from every node is off the map
   int max_replans = 6;                   // after this many replans the route ends with replan_limit
+  // Route following: a failed leg blocks the shortcuts from its start node within this angle of its
+  // bearing (learned edges stay); 0 blocks the failed link only.
+  double failed_leg_sector_rad = degToRad(30.0);
+  // Dijkstra multiplies a shortcut's weight by this (learned edges: 1). The follower raises it to
+  // 2^(failed legs) for the rest of a route, so that after failures the routes keep to driven edges.
+  double shortcut_cost_factor = 1.0;
   int max_localize_attempts = 4;         // homing trials to re-localise after a failed leg
   double localize_similarity = 0.85;     // d_corr a localisation candidate must reach
   double localize_radius_m = 0.2;        // the first localisation region (doubles with every attempt)
