@@ -173,6 +173,20 @@ TEST(Planner, VariancePenaltyPrefersRecalibrationOnLongLegs) {
   EXPECT_DOUBLE_EQ(legCost(0.0, options()), 0.0);
 }
 
+TEST(Planner, ShortcutCostFactorKeepsRoutesOnLearnedEdges) {
+  // A learned U 0-1-2-3 (0.9 m) and the 0.3 m shortcut 0-3: the shortcut wins unless it costs > 3x.
+  ViewGraph g = graphAt({{0, 0}, {0, 0.3}, {0.3, 0.3}, {0.3, 0}});
+  for (NodeId i = 0; i < 3; ++i) g.setEdge(i, i + 1, EdgeKind::kTraversable);
+  for (NodeId n : {0, 1, 2, 3}) g.addDeadEnd(n, 0.0);
+  RoutePlannerOptions o = options();
+  o.shortcut_links = "all";
+  EXPECT_EQ(planRoute(g, 0, 3, o).nodes, (std::vector<NodeId>{0, 3}));
+  o.shortcut_cost_factor = 4.0;
+  EXPECT_EQ(planRoute(g, 0, 3, o).nodes, (std::vector<NodeId>{0, 1, 2, 3}));
+  o.shortcut_cost_factor = 0.5;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+}
+
 TEST(Planner, DijkstraTakesTheCheaperOfTwoLearnedWays) {
   // A square 0-1-2 and 0-3-2 with one long detour; all nodes skeleton.
   ViewGraph g = graphAt({{0, 0}, {0.3, 0}, {0.3, 0.3}, {0, 0.9}});
