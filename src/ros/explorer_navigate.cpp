@@ -85,17 +85,9 @@ view_graph_nav::NavigateResult ExplorerNode::navigate(const view_graph_nav::Navi
     }
     target.position_map = Eigen::Vector2d(goal.target_pose.pose.position.x, goal.target_pose.pose.position.y);
   }
-  Outcome why = waitForPeers();
-  if (why != Outcome::kDone) return stopped(why);
-  mapper_.invalidate();  // the graph may have been loaded since
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    odometry_.clear();
-    exploring_ = true;
-  }
   View view;
   bool missing = false;
-  why = settledView(&view, &missing);
+  Outcome why = beginGoal(&view, &missing);
   if (why != Outcome::kDone) return stopped(why);
   if (missing) return navigateResult("no_snapshot");
   const std::optional<StampedOdometry> odometry = drainOdometry();

@@ -317,6 +317,18 @@ view_graph_nav::ExploreResult ExplorerNode::result(bool success, const std::stri
   return r;
 }
 
+ExplorerNode::Outcome ExplorerNode::beginGoal(View* view, bool* missing) {
+  const Outcome why = waitForPeers();
+  if (why != Outcome::kDone) return why;
+  mapper_.invalidate();  // the graph may have been loaded or changed while paused
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    odometry_.clear();
+    exploring_ = true;
+  }
+  return settledView(view, missing);
+}
+
 view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::ExploreGoal& goal) {
   if (goal.max_nodes < 0 || !std::isfinite(goal.max_time_s) || goal.max_time_s < 0.0) {
     ROS_WARN("explorer: goal refused: max_nodes (%d) and max_time_s (%g) must be >= 0", goal.max_nodes,
@@ -326,17 +338,9 @@ view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::Explor
   const auto stopped = [this](Outcome why) {
     return result(false, why == Outcome::kPaused ? "paused" : "shutdown");
   };
-  Outcome why = waitForPeers();
-  if (why != Outcome::kDone) return stopped(why);
-  mapper_.invalidate();  // the graph may have been loaded or changed while paused
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    odometry_.clear();
-    exploring_ = true;
-  }
   View view;
   bool missing = false;
-  why = settledView(&view, &missing);
+  Outcome why = beginGoal(&view, &missing);
   if (why != Outcome::kDone) return stopped(why);
   if (missing) {
     ROS_WARN("explorer: no snapshot within %.1f s; the goal ends", options_.snapshot_timeout_s);

@@ -69,6 +69,9 @@ class ExplorerNode {
 
   // Waits until the action servers and the mapper's services answer (logging, throttled, meanwhile).
   Outcome waitForPeers();
+  // The start of a goal of either action: waitForPeers, a fresh graph, odometry queued from now on, and
+  // the settled view (settledView).
+  Outcome beginGoal(View* view, bool* missing);
   // Feeds the queued odometry to the planner; returns the latest.
   std::optional<StampedOdometry> drainOdometry();
   // Waits settle_s (sim time), then for a snapshot stamped after that; *view is the latest one.
