@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <set>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -148,21 +149,36 @@ void writeRouteResults(const RoutesRecord& r, const RoutesSummary& s, const std:
   for (std::size_t i = 0; i < r.node_truth.size(); ++i) all.push_back(r.node_truth[i].position());
   for (NodeId n : r.route_graph.skeleton) skeleton.push_back(truthOf(r, n));
   std::vector<FigurePolyline> skeleton_lines;
-  addLinks(r, false, cv::Scalar(60, 60, 200), "learned edges among skeleton nodes", &skeleton_lines);
+  addLinks(r, false, cv::Scalar(60, 60, 200), "learned edges (skeleton)", &skeleton_lines);
   writePng(folder + "/fig10b.png",
            drawArenaFigure(r.arena, skeleton_lines,
                            {{all, cv::Scalar(170, 170, 170), "other nodes", 2},
-                            {skeleton, cv::Scalar(0, 0, 200), "skeleton: dead-end nodes + first neighbours", 4}},
+                            {skeleton, cv::Scalar(0, 0, 200), "skeleton nodes", 4}},
                            "Fig. 10b: skeleton graph", 150.0));
 
-  // Fig. 10c: the route graph grown from the start and all routes driven.
+  // Fig. 10c: the learned edges, the shortcuts the routes planned (all of them would hide the arena),
+  // and all routes driven.
   std::vector<FigurePolyline> lines = skeleton_lines;
-  addLinks(r, true, cv::Scalar(220, 140, 0), "shortcuts from the start node", &lines);
+  std::set<NodePair> learned, planned;
+  for (const ViewEdge& e : r.graph.edges()) learned.insert(nodePair(e.a, e.b));
+  for (const RouteRecord& route : r.routes) {
+    std::vector<std::vector<NodeId>> plans = route.status.replanned_routes;
+    plans.push_back(route.status.planned_route);
+    for (const auto& p : plans) {
+      for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+        if (learned.count(nodePair(p[i], p[i + 1])) == 0) planned.insert(nodePair(p[i], p[i + 1]));
+      }
+    }
+  }
+  for (const NodePair& l : planned) {
+    lines.push_back({{truthOf(r, l.first), truthOf(r, l.second)}, cv::Scalar(220, 140, 0),
+                     l == *planned.begin() ? "planned shortcuts" : "", 1});
+  }
   std::vector<Eigen::Vector2d> targets;
   for (std::size_t i = 0; i < r.routes.size(); ++i) {
     const RouteRecord& route = r.routes[i];
     lines.push_back({route.trajectory, route.status.success ? cv::Scalar(0, 0, 0) : cv::Scalar(0, 0, 255),
-                     i == 0 ? "routes (black: arrived, red: failed)" : "", 1});
+                     i == 0 ? "routes (red: failed)" : "", 1});
     targets.push_back(truthOf(r, route.target));
   }
   writePng(folder + "/fig10c.png",
@@ -172,11 +188,13 @@ void writeRouteResults(const RoutesRecord& r, const RoutesSummary& s, const std:
                             {{truthOf(r, r.start)}, cv::Scalar(200, 0, 200), "start (centre node)", 7}},
                            "Fig. 10c: route following with shortcuts", 150.0));
 
-  // Fig. 11: two routes in detail — the one with the most replans and the longest one without.
+  // Fig. 11: two routes in detail — the arrived one with the most replans (any, if none arrived after a
+  // replan) and the longest one without.
   if (r.routes.empty()) return;
   std::size_t replanned = 0, plain = 0;
+  auto score = [&](std::size_t i) { return r.routes[i].status.replans + (r.routes[i].status.success ? 1000 : 0); };
   for (std::size_t i = 0; i < r.routes.size(); ++i) {
-    if (r.routes[i].status.replans > r.routes[replanned].status.replans) replanned = i;
+    if (r.routes[i].status.replans > 0 && score(i) > score(replanned)) replanned = i;
   }
   for (std::size_t i = 0; i < r.routes.size(); ++i) {
     const bool better = r.routes[i].status.replans == 0 &&
