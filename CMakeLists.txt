@@ -27,7 +27,7 @@ add_message_files(FILES
 add_service_files(FILES
   AddNode.srv AddRelation.srv GetGraph.srv GraphFile.srv Localize.srv MarkEdge.srv Optimize.srv Recalibrate.srv
   SetPose.srv)
-add_action_files(FILES Explore.action Home.action Move.action)
+add_action_files(FILES Explore.action Home.action Move.action Navigate.action)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs actionlib_msgs)
 
 # One library per layer (DESIGN.md, "Layers"), each linked only to the layers before it; Box2D, Ceres and
@@ -92,6 +92,7 @@ vgn_add_layer(graph
 vgn_add_layer(exploration
   SOURCES
     src/exploration/exploration_options.cpp src/exploration/exploration_planner.cpp src/exploration/open_angle.cpp
+    src/exploration/route_follower.cpp src/exploration/route_planner.cpp
   DEPENDS core robot vision motion graph)
 vgn_add_layer(sim
   SOURCES
@@ -102,9 +103,10 @@ vgn_add_layer(sim
 vgn_add_layer(experiments
   SOURCES
     src/experiments/catchment.cpp src/experiments/exploration_results.cpp src/experiments/exploration_run.cpp
-    src/experiments/figures.cpp src/experiments/homing_trial.cpp
+    src/experiments/figures.cpp src/experiments/homing_trial.cpp src/experiments/in_process_rig.cpp
     src/experiments/metrics.cpp src/experiments/spiral.cpp src/experiments/spiral_run.cpp
-    src/experiments/reconstruction_results.cpp src/experiments/trajectory_io.cpp
+    src/experiments/reconstruction_results.cpp src/experiments/route_results.cpp src/experiments/route_run.cpp
+    src/experiments/trajectory_io.cpp
     src/experiments/trajectory_reconstruction.cpp
   DEPENDS core robot vision motion graph exploration sim
   PUBLIC_LIBS opencv_core
@@ -141,7 +143,7 @@ foreach(node ${VGN_NODES})
   target_compile_options(${node} PRIVATE ${VGN_WARNINGS})
 endforeach()
 # The explorer talks to graph_mapper through the planner's MapperClient interface.
-target_sources(view_graph_nav_explorer_node PRIVATE src/ros/ros_mapper_client.cpp)
+target_sources(view_graph_nav_explorer_node PRIVATE src/ros/ros_mapper_client.cpp src/ros/explorer_navigate.cpp)
 
 add_executable(vgn src/tools/vgn.cpp)
 target_link_libraries(vgn view_graph_nav_experiments CLI11::CLI11)
@@ -173,7 +175,7 @@ if(CATKIN_ENABLE_TESTING)
     embedding embedding_costs graph_mapper pose_graph relaxation synthetic_graph view_graph view_graph_io)
   set(VGN_UNIT_TESTS_sim
     arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
-  set(VGN_UNIT_TESTS_exploration exploration_planner open_angle)
+  set(VGN_UNIT_TESTS_exploration exploration_planner open_angle route_follower route_planner)
   set(VGN_UNIT_TESTS_experiments
     catchment exploration_run figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
   set(VGN_UNIT_TESTS_ros configuration_files conversions)
@@ -204,6 +206,8 @@ if(CATKIN_ENABLE_TESTING)
     DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper reconstruction_driver)
   add_rostest(test/integration/exploration.test
     DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper explorer)
+  add_rostest(test/integration/navigate.test
+    DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper explorer vgn)
 endif()
 
 # ---------------------------------------------------------------------------------------------------

@@ -57,7 +57,8 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
       mapper_(serviceNames(options), options.service_wait_s),
       planner_(options.planner, &mapper_, options.seed),
       move_(nh, "move", true),
-      home_(nh, "home", true) {
+      home_(nh, "home", true),
+      follower_(options.routes, &mapper_) {
   odom_sub_ = nh_.subscribe("odom", 200, &ExplorerNode::onOdometry, this);
   snapshot_sub_ = nh_.subscribe("snapshot", 5, &ExplorerNode::onSnapshot, this);
   ir_sub_ = nh_.subscribe("ir", 10, &ExplorerNode::onIr, this);
@@ -67,6 +68,10 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
   server_ = std::make_unique<actionlib::SimpleActionServer<view_graph_nav::ExploreAction>>(
       nh_, "explore", [this](const view_graph_nav::ExploreGoalConstPtr& goal) { execute(goal); }, false);
   server_->start();
+  replanned_pub_ = nh_.advertise<nav_msgs::Path>("route_replanned", 1, /*latch=*/true);
+  navigate_server_ = std::make_unique<actionlib::SimpleActionServer<view_graph_nav::NavigateAction>>(
+      nh_, "navigate", [this](const view_graph_nav::NavigateGoalConstPtr& goal) { executeNavigate(goal); }, false);
+  navigate_server_->start();
   std_msgs::String idle;
   idle.data = "idle: waiting for an explore goal";
   state_pub_.publish(idle);
@@ -75,6 +80,8 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
 }
 
 ExplorerNode::~ExplorerNode() = default;
+
+void ExplorerNode::cancelHomeIfRunning() { cancelAndWait(home_); }
 
 void ExplorerNode::onOdometry(const nav_msgs::Odometry& msg) {
   StampedOdometry o;
@@ -113,7 +120,7 @@ bool ExplorerNode::tick(Outcome* why) {
     *why = Outcome::kShutdown;
     return false;
   }
-  if (server_->isPreemptRequested()) {
+  if (server_->isPreemptRequested() || navigate_server_->isPreemptRequested()) {
     *why = Outcome::kPaused;
     return false;
   }
@@ -135,7 +142,11 @@ std::optional<ExplorerNode::StampedOdometry> ExplorerNode::drainOdometry() {
   if (ir) planner_.onProximity(*ir);
   for (const StampedOdometry& o : queued) {
     try {
-      planner_.onOdometry(o.t_s, o.pose, o.covariance);
+      if (navigating_) {
+        follower_.onOdometry(o.t_s, o.pose, o.covariance);
+      } else {
+        planner_.onOdometry(o.t_s, o.pose, o.covariance);
+      }
     } catch (const std::exception& e) {
       ROS_WARN_THROTTLE(5.0, "explorer: odometry refused by the planner: %s", e.what());
     }
@@ -269,7 +280,11 @@ ExplorerNode::Outcome ExplorerNode::runHome(const ExplorationRequest& request, H
       cancelAndWait(home_);
       break;
     }
-    publishState(false);
+    if (navigating_) {
+      publishNavigation(false);
+    } else {
+      publishState(false);
+    }
   }
   drainOdometry();
   const auto r = home_.getResult();
@@ -302,6 +317,18 @@ view_graph_nav::ExploreResult ExplorerNode::result(bool success, const std::stri
   return r;
 }
 
+ExplorerNode::Outcome ExplorerNode::beginGoal(View* view, bool* missing) {
+  const Outcome why = waitForPeers();
+  if (why != Outcome::kDone) return why;
+  mapper_.invalidate();  // the graph may have been loaded or changed while paused
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    odometry_.clear();
+    exploring_ = true;
+  }
+  return settledView(view, missing);
+}
+
 view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::ExploreGoal& goal) {
   if (goal.max_nodes < 0 || !std::isfinite(goal.max_time_s) || goal.max_time_s < 0.0) {
     ROS_WARN("explorer: goal refused: max_nodes (%d) and max_time_s (%g) must be >= 0", goal.max_nodes,
@@ -311,17 +338,9 @@ view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::Explor
   const auto stopped = [this](Outcome why) {
     return result(false, why == Outcome::kPaused ? "paused" : "shutdown");
   };
-  Outcome why = waitForPeers();
-  if (why != Outcome::kDone) return stopped(why);
-  mapper_.invalidate();  // the graph may have been loaded or changed while paused
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    odometry_.clear();
-    exploring_ = true;
-  }
   View view;
   bool missing = false;
-  why = settledView(&view, &missing);
+  Outcome why = beginGoal(&view, &missing);
   if (why != Outcome::kDone) return stopped(why);
   if (missing) {
     ROS_WARN("explorer: no snapshot within %.1f s; the goal ends", options_.snapshot_timeout_s);
@@ -380,6 +399,11 @@ view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::Explor
 
 void ExplorerNode::execute(const view_graph_nav::ExploreGoalConstPtr& goal) {
   view_graph_nav::ExploreResult r;
+  if (busy_.exchange(true)) {
+    ROS_WARN("explorer: explore goal refused: a navigate goal runs");
+    server_->setAborted(result(false, "busy"), "busy");
+    return;
+  }
   try {
     r = explore(*goal);
   } catch (const std::exception& e) {
@@ -393,6 +417,7 @@ void ExplorerNode::execute(const view_graph_nav::ExploreGoalConstPtr& goal) {
     exploring_ = false;
     odometry_.clear();
   }
+  busy_ = false;
   publishState(false);
   std_msgs::String state;
   state.data = "idle (" + r.end_reason + "): " + std::to_string(r.nodes) + " nodes, " + std::to_string(r.edges) +
