@@ -64,7 +64,9 @@ endfunction()
 # ---------------------------------------------------------------------------------------------------
 # The ROS-free core: no ROS include anywhere.
 vgn_add_layer(core
-  SOURCES src/core/atomic_file.cpp src/core/geometry.cpp src/core/validation.cpp src/core/yaml_params.cpp
+  SOURCES
+    src/core/atomic_file.cpp src/core/geometry.cpp src/core/physical_limits.cpp src/core/validation.cpp
+    src/core/yaml_params.cpp
   PUBLIC_LIBS yaml-cpp)
 target_include_directories(view_graph_nav_core PUBLIC include)
 target_include_directories(view_graph_nav_core SYSTEM PUBLIC ${EIGEN3_INCLUDE_DIR})
@@ -86,6 +88,7 @@ vgn_add_layer(graph
   SOURCES
     src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/graph_mapper.cpp
     src/graph/measurements.cpp src/graph/pose_graph.cpp src/graph/pose_graph_io.cpp src/graph/relaxation.cpp
+    src/graph/solve_outcome.cpp
     src/graph/synthetic_graph.cpp src/graph/view_graph.cpp src/graph/view_graph_io.cpp
   DEPENDS core vision
   PRIVATE_LIBS Ceres::ceres)
@@ -170,7 +173,8 @@ if(CATKIN_ENABLE_TESTING)
   set(VGN_UNIT_TESTS_vision snapshot_ops)
   set(VGN_UNIT_TESTS_motion combined_homing diff_drive motion_model path_integrator wheel_odometry)
   set(VGN_UNIT_TESTS_graph
-    embedding embedding_costs graph_mapper pose_graph relaxation synthetic_graph view_graph view_graph_io)
+    embedding embedding_costs graph_mapper input_fuzz pose_graph relaxation synthetic_graph view_graph
+    view_graph_io)
   set(VGN_UNIT_TESTS_sim
     arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
   set(VGN_UNIT_TESTS_exploration exploration_planner open_angle)

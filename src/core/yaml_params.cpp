@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
 
 namespace vgn {
 
@@ -27,7 +28,7 @@ YamlReader::YamlReader(const YAML::Node& node, std::string source, std::string p
 void YamlReader::fail(const std::string& key, const std::string& expected, const std::string& got) const {
   std::string message = source_ + ": " + keyName(key) + ": expected " + expected;
   if (!got.empty()) message += ", got " + got;
-  throw ConfigError(message);
+  throw ConfigError(escapedForMessage(message, 400));
 }
 
 YAML::Node YamlReader::get(const std::string& key) const { return node_[key]; }
@@ -157,7 +158,8 @@ void YamlReader::rejectUnknownKeys(const std::set<std::string>& known) const {
     if (known.count(key) == 0) {
       std::string list;
       for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw ConfigError(source_ + ": " + keyName(key) + ": unknown key (known keys: " + list + ")");
+      throw ConfigError(escapedForMessage(source_ + ": " + keyName(key) + ": unknown key (known keys: " + list + ")",
+                                          1000));
     }
   }
 }
@@ -168,7 +170,8 @@ YAML::Node loadYamlFile(const std::string& path) {
   } catch (const YAML::BadFile&) {
     throw ConfigError(path + ": cannot open the file");
   } catch (const YAML::ParserException& e) {
-    throw ConfigError(path + ": line " + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+    throw ConfigError(escapedForMessage(path + ": line " + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg,
+                                        400));
   }
 }
 

@@ -36,7 +36,7 @@ void accumulate(const ceres::Solver::Summary& summary, const char* name, SolveRe
   report->initial_cost += summary.initial_cost;
   report->final_cost += summary.final_cost;
   report->converged = report->converged && summary.termination_type == ceres::CONVERGENCE;
-  if (!summary.IsSolutionUsable()) report->converged = false;
+  if (!summary.IsSolutionUsable()) report->converged = report->usable = false;
   if (!report->message.empty()) report->message += "; ";
   report->message += std::string(name) + ": " + summary.BriefReport();
 }

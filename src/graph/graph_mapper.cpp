@@ -7,6 +7,8 @@
 #include <Eigen/LU>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
+#include "view_graph_nav/graph/solve_outcome.h"
 #include "view_graph_nav/graph/view_graph_io.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
@@ -23,11 +25,16 @@ Pose2 GraphMapper::mapFromOdom() const {
 
 NodeId GraphMapper::addNode(const Snapshot& snapshot, const Pose2& odometry_pose,
                             const Eigen::Matrix3d& odometry_covariance) {
-  if (!snapshot.values.empty()) {
-    requireValidSnapshot(snapshot, "snapshot");
-    normalized(snapshot);  // throws for a zero-variance image, which place recognition cannot use
+  // A mapped place needs its view: place recognition and homing use it (imported pose graphs without
+  // snapshots come in through load, not here).
+  if (snapshot.values.empty()) throw InvalidArgument("snapshot is empty");
+  if (options_.snapshot_pixels > 0 && snapshot.size() != options_.snapshot_pixels) {
+    throw InvalidArgument("snapshot has " + std::to_string(snapshot.size()) + " pixels, the configured count is " +
+                          std::to_string(options_.snapshot_pixels));
   }
-  if (!graph_.nodes().empty() && !graph_.nodes().front().snapshot.values.empty() && !snapshot.values.empty() &&
+  requireValidSnapshot(snapshot, "snapshot");
+  normalized(snapshot);  // throws for a zero-variance image, which place recognition cannot use
+  if (!graph_.nodes().empty() && !graph_.nodes().front().snapshot.values.empty() &&
       graph_.nodes().front().snapshot.size() != snapshot.size()) {
     throw InvalidArgument("snapshot has " + std::to_string(snapshot.size()) + " pixels, the graph's have " +
                           std::to_string(graph_.nodes().front().snapshot.size()));
@@ -78,6 +85,8 @@ std::vector<LocalizeCandidate> GraphMapper::localize(const Snapshot& snapshot, c
   if (!std::isfinite(pose.x) || !std::isfinite(pose.y) || !std::isfinite(pose.theta)) {
     throw InvalidArgument("pose has a non-finite value");
   }
+  const std::string pose_why = poseProblem(pose);
+  if (!pose_why.empty()) throw InvalidArgument("pose: " + pose_why);
   if (!std::isfinite(mahalanobis2) || mahalanobis2 < 0.0 || !std::isfinite(radius_m) || radius_m < 0.0) {
     throw InvalidArgument("mahalanobis2 and radius_m must be finite and >= 0");
   }
@@ -109,9 +118,19 @@ std::vector<LocalizeCandidate> GraphMapper::localize(const Snapshot& snapshot, c
 }
 
 SolveReport GraphMapper::optimize(const std::string& method) {
-  if (method.empty() || method == "triplet-batch") return solveTripletBatch(&graph_, options_.batch);
-  if (method == "se2") return solveSe2Batch(&graph_, options_.batch);
-  throw InvalidArgument("unknown optimisation method '" + method + "' (expected triplet-batch or se2)");
+  const bool triplet = method.empty() || method == "triplet-batch";
+  if (!triplet && method != "se2") {
+    throw InvalidArgument("unknown optimisation method '" + escapedForMessage(method, 40) +
+                          "' (expected triplet-batch or se2)");
+  }
+  // Solved on a copy: a failed solve (one of the two triplet-batch problems may fail alone) leaves the
+  // graph exactly as it was.
+  ViewGraph solved = graph_;
+  const SolveReport report =
+      triplet ? solveTripletBatch(&solved, options_.batch) : solveSe2Batch(&solved, options_.batch);
+  requireSolveUsable(report, "optimize " + (triplet ? std::string("triplet-batch") : method));
+  graph_ = std::move(solved);
+  return report;
 }
 
 void GraphMapper::save(const std::string& path) const { saveViewGraph(graph_, path); }
@@ -136,6 +155,9 @@ void GraphMapper::recalibrate(NodeId node, const Pose2& odometry_pose, double he
       !std::isfinite(heading_offset_rad)) {
     throw InvalidArgument("recalibrate: odometry pose and heading offset must be finite");
   }
+  std::string why = poseProblem(odometry_pose);
+  if (why.empty()) why = angleProblem(heading_offset_rad);
+  if (!why.empty()) throw InvalidArgument("recalibrate: " + why);
   reference_ = node;
   reference_odometry_ = odometry_pose;
   reference_offset_rad_ = wrapAngle(heading_offset_rad);

@@ -16,6 +16,7 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
 #include "view_graph_nav/graph/view_graph_io.h"
 #include "pose_graph_detail.h"
 
@@ -56,7 +57,7 @@ class LineParser {
 
   void requireFieldCount(std::size_t count, const char* layout) const {
     if (line_.fields.size() != count) {
-      fail(line_.fields[0] + " expects " + std::to_string(count - 1) + " values (" + layout + "), got " +
+      fail(escapedForMessage(line_.fields[0], 60) + " expects " + std::to_string(count - 1) + " values (" + layout + "), got " +
            std::to_string(line_.fields.size() - 1));
     }
   }
@@ -67,9 +68,11 @@ class LineParser {
     errno = 0;
     const double value = std::strtod(text.c_str(), &end);
     if (end != text.c_str() + text.size()) {
-      fail(std::string(name) + ": expected a number, got '" + text + "'");
+      fail(std::string(name) + ": expected a number, got '" + escapedForMessage(text, 60) + "'");
     }
-    if (!std::isfinite(value)) fail(std::string(name) + ": expected a finite number, got '" + text + "'");
+    if (!std::isfinite(value)) {
+      fail(std::string(name) + ": expected a finite number, got '" + escapedForMessage(text, 60) + "'");
+    }
     return value;
   }
 
@@ -79,7 +82,7 @@ class LineParser {
     errno = 0;
     const long long value = std::strtoll(text.c_str(), &end, 10);
     if (end != text.c_str() + text.size() || errno == ERANGE) {
-      fail(std::string(name) + ": expected an integer vertex id, got '" + text + "'");
+      fail(std::string(name) + ": expected an integer vertex id, got '" + escapedForMessage(text, 60) + "'");
     }
     return value;
   }
@@ -150,6 +153,8 @@ PoseGraph2D parsePoseGraph(const std::string& text, PoseGraphFormat format, cons
       p.requireFieldCount(5, "id x y theta");
       const long long id = p.id(1, "id");
       const Pose2 pose{p.number(2, "x"), p.number(3, "y"), p.number(4, "theta")};
+      const std::string bad = poseProblem(pose);
+      if (!bad.empty()) p.fail("vertex " + std::to_string(id) + ": " + bad);
       const auto previous = vertices.find(id);
       if (previous != vertices.end()) {
         p.fail("duplicate vertex " + std::to_string(id) + " (first on line " +
@@ -179,6 +184,11 @@ PoseGraph2D parsePoseGraph(const std::string& text, PoseGraphFormat format, cons
       }
       std::string why;
       if (!isSymmetricPositiveDefinite(info, &why)) p.fail("information matrix " + why);
+      why = poseProblem(edge.measurement);
+      if (!why.empty()) p.fail("measurement: " + why);
+      // The covariance Ω⁻¹ must be representable, as for a pose relation added to a graph.
+      why = covarianceProblem(info.inverse());
+      if (!why.empty()) p.fail("information matrix: its inverse (the covariance) " + why);
       raw_edges.push_back(edge);
     } else if (tag == "FIX") {
       if (line.fields.size() < 2) p.fail("FIX expects at least one vertex id");
@@ -187,7 +197,7 @@ PoseGraph2D parsePoseGraph(const std::string& text, PoseGraphFormat format, cons
       ++graph.ignored_lines;
     } else {
       const bool other_format = g2o ? isToroTag(tag) : isG2oTag(tag);
-      p.fail("unsupported tag '" + tag + "' in a " + (g2o ? "g2o" : "TORO") + " file (expected " +
+      p.fail("unsupported tag '" + escapedForMessage(tag, 60) + "' in a " + (g2o ? "g2o" : "TORO") + " file (expected " +
              vertex_tag + ", " + edge_tag + " or FIX" +
              (other_format ? "; the line belongs to the other format" : "") + ")");
     }
@@ -236,6 +246,18 @@ PoseGraph2D parsePoseGraph(const std::string& text, PoseGraphFormat format, cons
   }
   std::sort(graph.fixed.begin(), graph.fixed.end());
   graph.fixed.erase(std::unique(graph.fixed.begin(), graph.fixed.end()), graph.fixed.end());
+  if (graph.original_ids.empty()) {
+    throw ConfigError(source + ": empty pose graph (no " + vertex_tag + " and no " + edge_tag + " line)");
+  }
+  // A vertex no edge touches is unconstrained: its pose is whatever the file says and the solvers leave
+  // it there. It does not break a solve, so it is reported (vgn warns naming them), not refused.
+  std::vector<bool> touched(graph.original_ids.size(), false);
+  for (const PoseGraphEdge& e : graph.edges) {
+    touched[static_cast<std::size_t>(e.from)] = touched[static_cast<std::size_t>(e.to)] = true;
+  }
+  for (std::size_t v = 0; v < touched.size(); ++v) {
+    if (!touched[v]) graph.unconstrained_ids.push_back(graph.original_ids[v]);
+  }
   if (!graph.had_vertices) {
     graph.poses = spanningTreePoses(static_cast<int>(graph.original_ids.size()), graph.edges);
   }

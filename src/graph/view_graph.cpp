@@ -9,6 +9,8 @@
 
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
+#include "view_graph_nav/core/validation.h"
 
 namespace vgn {
 
@@ -153,13 +155,22 @@ NodeId ViewGraph::addNode(const Snapshot& snapshot, const Pose2& pose, const Pos
   if (!isFinitePose(odometry_pose)) {
     throw InvalidArgument(where + ": odometry pose " + poseText(odometry_pose) + " is not finite");
   }
-  std::string why;
+  std::string why = poseProblem(pose);
+  if (!why.empty()) throw InvalidArgument(where + ": pose: " + why);
+  why = poseProblem(odometry_pose);
+  if (!why.empty()) throw InvalidArgument(where + ": odometry pose: " + why);
   if (!isSymmetricPositiveSemiDefinite(odometry_covariance, &why)) {
     throw InvalidArgument(where + ": odometry covariance " + why);
   }
+  why = semiDefiniteCovarianceProblem(odometry_covariance);
+  if (!why.empty()) throw InvalidArgument(where + ": odometry covariance " + why);
   for (int p = 0; p < snapshot.size(); ++p) {
     if (!std::isfinite(snapshot[p])) {
       throw InvalidArgument(where + ": snapshot pixel " + std::to_string(p) + " is not finite");
+    }
+    if (snapshot[p] < 0.0 || snapshot[p] > 255.0) {
+      throw InvalidArgument(where + ": snapshot pixel " + std::to_string(p) + " = " + formatNumber(snapshot[p]) +
+                            " is outside the grey levels [0, 255]");
     }
   }
   if (!snapshot.values.empty()) {
@@ -224,8 +235,9 @@ void ViewGraph::addEdgeIfMissing(NodeId a, NodeId b) {
 
 void ViewGraph::addDeadEnd(NodeId node, double bearing_rad) {
   requireNode(node, "addDeadEnd");
-  if (!std::isfinite(bearing_rad)) {
-    throw InvalidArgument("ViewGraph::addDeadEnd(node " + std::to_string(node) + "): bearing is not finite");
+  const std::string why = angleProblem(bearing_rad);
+  if (!why.empty()) {
+    throw InvalidArgument("ViewGraph::addDeadEnd(node " + std::to_string(node) + "): bearing: " + why);
   }
   nodes_[static_cast<std::size_t>(node)].dead_end_bearings_rad.push_back(wrapAngle(bearing_rad));
 }
@@ -240,10 +252,15 @@ void ViewGraph::addPoseRelation(const PoseRelation& relation) {
   if (!isFinitePose(relation.delta)) {
     throw InvalidArgument(where + ": delta " + poseText(relation.delta) + " is not finite");
   }
-  std::string why;
+  std::string why = poseProblem(relation.delta);
+  if (!why.empty()) throw InvalidArgument(where + ": delta: " + why);
   if (!isSymmetricPositiveDefinite(relation.covariance, &why)) {
     throw InvalidArgument(where + ": covariance " + why);
   }
+  // The SE(2) baseline weights the relation by a square root of C⁻¹: the covariance must keep that
+  // representable (graph/embedding_costs.h, upperSqrtInformation).
+  why = covarianceProblem(relation.covariance);
+  if (!why.empty()) throw InvalidArgument(where + ": covariance " + why);
   PoseRelation stored = relation;
   stored.delta.theta = wrapAngle(relation.delta.theta);
   // Reserve first, then the edge (setEdge is itself strongly safe), then the nothrow push.
@@ -264,10 +281,16 @@ void ViewGraph::addTriplet(const TripletMeasurement& triplet) {
   if (!triplet.x_j.allFinite() || !triplet.x_k.allFinite()) {
     throw InvalidArgument(where + ": position x_j or x_k is not finite");
   }
+  for (double v : {triplet.x_j.x(), triplet.x_j.y(), triplet.x_k.x(), triplet.x_k.y()}) {
+    const std::string bad = coordinateProblem(v);
+    if (!bad.empty()) throw InvalidArgument(where + ": x_j/x_k: " + bad);
+  }
   std::string why;
   if (!isSymmetricPositiveDefinite(triplet.covariance, &why)) {
     throw InvalidArgument(where + ": covariance " + why);
   }
+  why = covarianceProblem(triplet.covariance);
+  if (!why.empty()) throw InvalidArgument(where + ": covariance " + why);
   const bool go_and_return = triplet.k == triplet.i;
   // Reserve everything first; then the edges (each setEdge is strongly safe, and the edge i–j is the
   // same as j–k for a go-and-return triplet); then the nothrow pushes.
@@ -317,6 +340,10 @@ void ViewGraph::addHeading(const HeadingMeasurement& heading) {
     s << where << ": variance_rad2 must be positive and finite, got " << heading.variance_rad2;
     throw InvalidArgument(s.str());
   }
+  std::string why = angleProblem(heading.delta_rad);
+  if (!why.empty()) throw InvalidArgument(where + ": delta_rad: " + why);
+  why = varianceProblem(heading.variance_rad2);
+  if (!why.empty()) throw InvalidArgument(where + ": variance_rad2: " + why);
   HeadingMeasurement stored = heading;
   stored.delta_rad = wrapAngle(heading.delta_rad);
   const int index = static_cast<int>(headings_.size());

@@ -18,6 +18,7 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
 
 namespace vgn {
 
@@ -30,6 +31,8 @@ std::string formatDoubleExact(double value) {
 }
 
 namespace {
+
+constexpr std::size_t kMessageBytes = 400;  // a message quotes at most this much of a damaged file
 
 // ---------------------------------------------------------------------------------------------------
 // Writing
@@ -70,7 +73,7 @@ class Reader {
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ConfigError(source_ + ": " + key + ": " + what);
+    throw ConfigError(escapedForMessage(source_ + ": " + key + ": " + what, kMessageBytes));
   }
 
   static std::string describe(const YAML::Node& n) {
@@ -267,8 +270,9 @@ ViewGraph viewGraphFromString(const std::string& text, const std::string& source
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg +
-                      " (damaged or truncated file?)");
+    throw ConfigError(escapedForMessage(source + ": line " + std::to_string(e.mark.line + 1) +
+                                            ": YAML syntax error: " + e.msg + " (damaged or truncated file?)",
+                                        kMessageBytes));
   }
   if (!root.IsMap()) {
     throw ConfigError(source + ": not a view graph file (expected a mapping with 'format: " +

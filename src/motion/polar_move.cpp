@@ -5,6 +5,7 @@
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
 #include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/core/validation.h"
 
@@ -57,6 +58,16 @@ void PolarMoveOptions::validate() const {
 PolarMove::PolarMove(const IrSectors& sectors, const PolarMoveOptions& options)
     : sectors_(sectors), options_((options.validate(), options)) {}
 
+std::string polarMotionProblem(const PolarMotion& motion) {
+  const std::string turn = angleProblem(motion.turn_rad);
+  if (!turn.empty()) return "turn_rad: " + turn;
+  if (!std::isfinite(motion.distance_m) || motion.distance_m < 0.0 || motion.distance_m > kMaxCoordinateM) {
+    return "distance_m: expected a finite number in [0, " + formatNumber(kMaxCoordinateM) + "] m, got " +
+           formatNumber(motion.distance_m);
+  }
+  return "";
+}
+
 void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& motion) {
   if (!std::isfinite(t_s) || !finitePose(odom_pose)) {
     throw InvalidArgument("PolarMove::start: expected a finite time and odometry pose");
@@ -65,7 +76,9 @@ void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& mot
     throw InvalidArgument("PolarMove::start: expected a finite turn and a non-negative distance, got (" +
                           formatNumber(motion.turn_rad) + ", " + formatNumber(motion.distance_m) + ")");
   }
-  motion_ = motion;
+  const std::string why = polarMotionProblem(motion);
+  if (!why.empty()) throw InvalidArgument("PolarMove::start: " + why);
+  motion_ = {wrapAngle(motion.turn_rad), motion.distance_m};
   origin_ = odom_pose.position();
   // Eq. 3 (corrected): the goal is P ⊕ p.
   target_ = applyMotion(odom_pose, motion);

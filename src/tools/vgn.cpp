@@ -2,6 +2,7 @@
 // experiments and reproducible runs (same seed, same numbers).
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -15,6 +16,7 @@
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/random.h"
+#include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/experiments/catchment.h"
 #include "view_graph_nav/experiments/exploration_run.h"
@@ -23,6 +25,7 @@
 #include "view_graph_nav/experiments/trajectory_reconstruction.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/relaxation.h"
+#include "view_graph_nav/graph/solve_outcome.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
 #include "view_graph_nav/motion/combined_homing.h"
@@ -127,7 +130,15 @@ int optimize(const std::string& in, const std::string& method, const std::string
   } else {
     pose_graph = vgn::readPoseGraph(in);
     graph = vgn::viewGraphFromPoseGraph(pose_graph);
+    const std::vector<long long>& loose = pose_graph.unconstrained_ids;
+    if (!loose.empty()) {
+      std::string ids;
+      for (std::size_t i = 0; i < loose.size() && i < 20; ++i) ids += (i ? ", " : "") + std::to_string(loose[i]);
+      std::fprintf(stderr, "warning: %s: %zu unconstrained vertices (in no edge; they stay where the file puts "
+                   "them): %s%s\n", in.c_str(), loose.size(), ids.c_str(), loose.size() > 20 ? ", ..." : "");
+    }
   }
+  if (graph.nodeCount() == 0) throw vgn::ConfigError(in + ": the graph has no nodes: nothing to optimise");
   auto chi2 = [&](const vgn::ViewGraph& g) {
     if (own_format) return vgn::g2oChi2(vgn::posesOf(g));
     vgn::PoseGraph2D p = pose_graph;
@@ -149,7 +160,14 @@ int optimize(const std::string& in, const std::string& method, const std::string
     throw vgn::InvalidArgument("--method: expected triplet-relax, triplet-batch or se2, got '" + method + "'");
   }
   std::printf("method   %s: %s\n", method.c_str(), report.message.c_str());
-  std::printf("final    chi2 (%s convention) %.6g\n", convention, chi2(graph));
+  const double final_chi2 = chi2(graph);
+  std::printf("final    chi2 (%s convention) %.6g\n", convention, final_chi2);
+  // A failed solve is a failure: non-zero exit, no output file (main prints the reason).
+  vgn::requireSolveUsable(report, in + ": optimize " + method);
+  if (!std::isfinite(final_chi2)) {
+    throw vgn::SolveFailed(in + ": optimize " + method + ": final chi2 " + vgn::formatNumber(final_chi2) +
+                           " is not finite");
+  }
   std::printf("time     %.3f s, iterations %d\n", report.time_s, report.iterations);
   std::printf("objective: position Q_p %.6g, heading Q_r %.6g\n", vgn::positionObjective(graph),
               vgn::headingObjective(graph));

@@ -17,7 +17,7 @@ import rostest
 import tf2_ros
 from geometry_msgs.msg import Pose2D
 from roslib.packages import find_node
-from view_graph_nav.msg import HeadingMeasurement, Snapshot, TripletMeasurement
+from view_graph_nav.msg import HeadingMeasurement, PoseRelation, Snapshot, TripletMeasurement
 from view_graph_nav.srv import AddNode, AddNodeRequest, AddRelation, AddRelationRequest, GetGraph, GraphFile
 from view_graph_nav.srv import MarkEdge, MarkEdgeRequest, Optimize, Recalibrate
 
@@ -189,6 +189,13 @@ class MapperTest(unittest.TestCase):
             AddRelationRequest(type=AddRelationRequest.HEADING, heading=HeadingMeasurement(
                 from_=3, to=3, delta_rad=0.1, variance_rad2=1e-4)),
             AddRelationRequest(type=7),
+            # Hostile values of issue 11: a 1e308 delta, a 1e-300 covariance (it would break every later se2).
+            AddRelationRequest(type=AddRelationRequest.POSE_RELATION, pose_relation=PoseRelation(
+                from_=0, to=1, delta=Pose2D(1e308, 0, 0), covariance=[1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4])),
+            AddRelationRequest(type=AddRelationRequest.POSE_RELATION, pose_relation=PoseRelation(
+                from_=0, to=1, delta=Pose2D(0.3, 0, 0), covariance=[1e-300, 0, 0, 0, 1e-300, 0, 0, 0, 1e-300])),
+            AddRelationRequest(type=AddRelationRequest.HEADING, heading=HeadingMeasurement(
+                from_=0, to=1, delta_rad=1e308, variance_rad2=1e-4)),
         ]
         for req in bad:
             res = self.add_relation(req)
@@ -198,6 +205,21 @@ class MapperTest(unittest.TestCase):
         self.assertFalse(res.success)
         res = self.add_node(AddNodeRequest(snapshot=Snapshot(intensities=[1.0] * 72), odometry_pose=Pose2D(0, 0, 0)))
         self.assertFalse(res.success)  # zero-variance snapshot
+        hostile = snapshot(3)
+        hostile.intensities[5] = -1e30
+        for req in (AddNodeRequest(snapshot=Snapshot(intensities=[]), odometry_pose=Pose2D(0, 0, 0)),
+                    AddNodeRequest(snapshot=hostile, odometry_pose=Pose2D(0, 0, 0)),
+                    AddNodeRequest(snapshot=Snapshot(intensities=snapshot(3).intensities[:71]),
+                                   odometry_pose=Pose2D(0, 0, 0)),
+                    AddNodeRequest(snapshot=snapshot(3), odometry_pose=Pose2D(1e308, 0, 0)),
+                    AddNodeRequest(snapshot=snapshot(3), odometry_pose=Pose2D(0, 0, 0),
+                                   odometry_covariance=[1e308, 0, 0, 0, 1e308, 0, 0, 0, 1e308])):
+            res = self.add_node(req)
+            self.assertFalse(res.success, "accepted: %s" % res.message)
+            self.assertTrue(res.message)
+            print("mapper: refused add_node: %s" % res.message)
+        res = self.optimize(method="se2")  # nothing above poisoned the SE(2) baseline
+        self.assertTrue(res.success, res.message)
         self.assertEqual(graph_key(self.get_graph().graph), before)
 
         # map -> odom = P_n (+) O_n^-1 of the last node added (the recalibration reference).

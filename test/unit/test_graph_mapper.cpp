@@ -2,10 +2,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <gtest/gtest.h>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/graph/solve_outcome.h"
 #include "view_graph_nav/graph/synthetic_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
 
@@ -14,7 +16,7 @@ namespace {
 
 Snapshot stripes(int phase) {
   Snapshot s;
-  for (int i = 0; i < 72; ++i) s.values.push_back(128.0 + 100.0 * std::sin(0.35 * (i + phase)) + 20.0 * (i % 7));
+  for (int i = 0; i < 72; ++i) s.values.push_back(128.0 + 80.0 * std::sin(0.35 * (i + phase)) + 6.0 * (i % 7));  // grey levels
   return s;
 }
 
@@ -127,6 +129,42 @@ TEST(GraphMapper, LocalizeRanksNodesInTheRegionBySimilarity) {
   EXPECT_EQ(mapper.localize(stripes(1), {3.0, 0.0, 0.0}, cov, 0.0, 0.05).size(), 1u);
   EXPECT_TRUE(mapper.localize(stripes(1), {9.0, 9.0, 0.0}, cov, 0.0, 0.0).empty());
   EXPECT_THROW(mapper.localize(stripes(1), {0, 0, 0}, Eigen::Matrix3d::Zero(), 5.99, 0.0), InvalidArgument);
+}
+
+TEST(SolveOutcome, OnlyAUsableSolveWithAFiniteCostCounts) {
+  SolveReport ok;
+  ok.usable = true;
+  ok.initial_cost = 3.0;
+  ok.final_cost = 1.0;
+  EXPECT_EQ(solveFailureReason(ok), "");
+  EXPECT_NO_THROW(requireSolveUsable(ok, "x"));
+  SolveReport failed = ok;
+  failed.usable = false;
+  failed.message = "se2: Termination: FAILURE";
+  EXPECT_NE(solveFailureReason(failed), "");
+  try {
+    requireSolveUsable(failed, "optimize se2");
+    ADD_FAILURE() << "a failed solve passed";
+  } catch (const SolveFailed& e) {
+    EXPECT_NE(std::string(e.what()).find("Termination: FAILURE"), std::string::npos) << e.what();
+  }
+  for (double cost : {-1.0, std::numeric_limits<double>::infinity(), std::nan("")}) {
+    SolveReport bad = ok;
+    bad.final_cost = cost;  // Ceres reports -1 when it did not start
+    EXPECT_THROW(requireSolveUsable(bad, "x"), SolveFailed) << cost;
+  }
+}
+
+TEST(GraphMapper, SnapshotsOfAnotherLengthThanConfiguredAreRefused) {
+  GraphMapperOptions options;
+  options.snapshot_pixels = 72;
+  GraphMapper mapper(options);
+  Snapshot short_view = stripes(0);
+  short_view.values.resize(71);
+  EXPECT_THROW(mapper.addNode(short_view, {0, 0, 0}, Eigen::Matrix3d::Zero()), InvalidArgument);
+  EXPECT_THROW(mapper.addNode(Snapshot{}, {0, 0, 0}, Eigen::Matrix3d::Zero()), InvalidArgument);
+  EXPECT_EQ(mapper.graph().nodeCount(), 0);
+  EXPECT_EQ(mapper.addNode(stripes(0), {0, 0, 0}, Eigen::Matrix3d::Zero()), 0);
 }
 
 }  // namespace

@@ -36,7 +36,7 @@ ViewGraph richGraph() {
   g.addNode(s, {1.0 / 3.0, 0.1, kPi}, {1e-300, -0.0, -2.5}, cov3(1.0 / 7.0));
   Snapshot t = s;
   t.values[2] = 4.9e-324;  // the smallest denormal
-  g.addNode(t, {-1.25, 2e10, -kPi / 3}, {0.2, 0.3, 0.4}, Eigen::Matrix3d::Zero());
+  g.addNode(t, {-1.25, 2e4, -kPi / 3}, {0.2, 0.3, 0.4}, Eigen::Matrix3d::Zero());
   g.addNode(Snapshot{}, {3, 4, 1});
   g.addDeadEnd(3, 0.7);
   g.addDeadEnd(3, -3.0);

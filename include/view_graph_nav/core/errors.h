@@ -20,6 +20,12 @@ class InvalidArgument : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
+// A solver failed: its report is not usable or its final cost is not finite (the message says why).
+class SolveFailed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 // A file could not be read or written.
 class IoError : public std::runtime_error {
  public:

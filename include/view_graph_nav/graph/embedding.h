@@ -32,6 +32,7 @@ struct EmbeddingOptions {
 
 struct SolveReport {
   bool converged = false;
+  bool usable = true;         // every solve returned a usable solution (Ceres IsSolutionUsable)
   int iterations = 0;
   double initial_cost = 0.0;  // ½ Σ r² as Ceres reports it
   double final_cost = 0.0;

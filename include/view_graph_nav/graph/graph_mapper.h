@@ -20,6 +20,7 @@ namespace vgn {
 struct GraphMapperOptions {
   RelaxationOptions relaxation;
   EmbeddingOptions batch;
+  int snapshot_pixels = 0;  // the camera's pixel count; addNode refuses other lengths (0: any, one per graph)
 };
 
 struct LocalizeCandidate {
@@ -32,7 +33,9 @@ class GraphMapper {
   explicit GraphMapper(const GraphMapperOptions& options = {});
 
   // Adds a node recorded at `odometry_pose` (odom frame); its initial map pose is map → odom ⊕ the
-  // odometry pose. The new node becomes the recalibration reference.
+  // odometry pose. The new node becomes the recalibration reference. Refuses an empty snapshot, one of
+  // another length than options.snapshot_pixels, pixels outside [0, 255], a constant image, and the
+  // poses and covariances outside core/physical_limits.h.
   NodeId addNode(const Snapshot& snapshot, const Pose2& odometry_pose, const Eigen::Matrix3d& odometry_covariance);
   // Measurements; each triggers the local relaxation from the nodes it involves.
   RelaxationReport addPoseRelation(const PoseRelation& relation);
@@ -47,7 +50,8 @@ class GraphMapper {
   std::vector<LocalizeCandidate> localize(const Snapshot& snapshot, const Pose2& pose, const Eigen::Matrix3d& covariance,
                                           double mahalanobis2, double radius_m) const;
 
-  // "triplet-batch" (default) or "se2". Throws InvalidArgument for another method.
+  // "triplet-batch" (default) or "se2". Throws InvalidArgument for another method, SolveFailed (graph
+  // unchanged) when the solve is not usable or its cost is not finite (graph/solve_outcome.h).
   SolveReport optimize(const std::string& method);
 
   void save(const std::string& path) const;

@@ -41,6 +41,7 @@ struct PoseGraph2D {
   std::vector<int> fixed;  // indices of the vertices named on FIX lines, ascending
   PoseGraphFormat format = PoseGraphFormat::kG2o;  // the file's format; selects the noise convention
   int ignored_lines = 0;   // lines with an unknown tag skipped under ignore_unknown_tags
+  std::vector<long long> unconstrained_ids;  // original ids of the vertices in no edge (a warning, not an error)
 };
 
 struct PoseGraphReadOptions {
@@ -57,7 +58,9 @@ PoseGraphFormat detectPoseGraphFormat(const std::string& source, const std::stri
 // order. Without VERTEX lines the poses are built by spanningTreePoses. Throws ConfigError
 // "SOURCE:LINE: what is wrong" on a malformed line (wrong field count, a field that is not a number,
 // non-finite value, information not positive-definite, self edge, duplicate vertex, unknown vertex in
-// an edge or FIX line when the file has vertices, unknown tag).
+// an edge or FIX line when the file has vertices, unknown tag), on values outside core/physical_limits.h
+// (a pose beyond the bounds, an information whose covariance is not representable) and on an empty
+// file (no vertex, no edge). Bytes of the file are quoted escaped (\xHH).
 PoseGraph2D parsePoseGraph(const std::string& text, PoseGraphFormat format, const std::string& source,
                            const PoseGraphReadOptions& options = {});
 // Reads a file, detecting the format. Throws IoError when it cannot be read.

@@ -53,6 +53,10 @@ enum class PolarMoveStatus {
 
 const char* toString(PolarMoveStatus status);
 
+// Empty when a move goal is acceptable, else why not: turn finite with |turn| <= kMaxAngleRad (then
+// wrapped to (-π, π]; core/physical_limits.h), distance finite in [0, kMaxCoordinateM].
+std::string polarMotionProblem(const PolarMotion& motion);
+
 class PolarMove {
  public:
   // `sectors` tells which IR readings look ahead. Throws InvalidArgument on invalid options.
