@@ -82,7 +82,7 @@ vgn_add_layer(motion
   SOURCES
     src/motion/combined_homing.cpp src/motion/diff_drive.cpp src/motion/motion_model.cpp
     src/motion/obstacle_avoidance.cpp src/motion/path_integrator.cpp src/motion/polar_move.cpp
-    src/motion/wheel_odometry.cpp
+    src/motion/encoder_stamps.cpp src/motion/wheel_odometry.cpp
   DEPENDS core robot vision)
 vgn_add_layer(graph
   SOURCES

@@ -22,29 +22,32 @@ OdometryNode::OdometryNode(const OdometryOptions& options, ros::NodeHandle nh, r
 
 void OdometryNode::onEncoders(const view_graph_nav::WheelEncoders& msg) {
   const ros::Time stamp = msg.header.stamp;
-  double dt = 0.0;
-  if (!have_stamp_) {
-    // The first reading's duration is unknown; its increments are checked against a generous 0.1 s.
-    dt = 0.1;
-    have_stamp_ = true;
-  } else if (stamp < last_stamp_) {
-    ROS_WARN("odometry: wheel_encoders stamp %.3f is older than the previous %.3f (sim restarted?); resetting",
-             stamp.toSec(), last_stamp_.toSec());
-    odometry_.reset();
-    last_stamp_ = stamp;
-    publish(stamp);
-    return;
-  } else {
-    dt = (stamp - last_stamp_).toSec();
-    if (dt <= 0.0) dt = 1e-3;  // duplicate stamp: still integrate, checked against a short step
+  const EncoderStampDecision d = stamps_.decide(stamp.toSec(), ros::Time::now().toSec());
+  switch (d.verdict) {
+    case EncoderStampVerdict::kDropOld:
+      ++dropped_;
+      ROS_WARN_THROTTLE(5.0, "odometry: dropping wheel_encoders stamped %.3f, not after the last used one "
+                        "(duplicate or out of order; %lu dropped so far)", stamp.toSec(), dropped_);
+      return;
+    case EncoderStampVerdict::kDropFuture:
+      ++dropped_;
+      ROS_WARN_THROTTLE(5.0, "odometry: dropping wheel_encoders stamped %.3f, more than %.1f s ahead of the clock "
+                        "%.3f (%lu dropped so far)", stamp.toSec(), EncoderStampOptions{}.max_future_s,
+                        ros::Time::now().toSec(), dropped_);
+      return;
+    case EncoderStampVerdict::kReset:
+      ROS_WARN("odometry: the clock went backwards (simulator restarted?); odometry reset to the origin of %s",
+               options_.odom_frame.c_str());
+      odometry_.reset();
+      break;
+    case EncoderStampVerdict::kUse:
+      break;
   }
   std::string why;
-  if (!odometry_.addTicks(msg.left_ticks, msg.right_ticks, dt, &why)) {
+  if (!odometry_.addTicks(msg.left_ticks, msg.right_ticks, d.check_step_s, &why)) {
     ROS_WARN_THROTTLE(1.0, "odometry: ignoring wheel_encoders at %.3f: %s", stamp.toSec(), why.c_str());
-    last_stamp_ = stamp;
     return;
   }
-  last_stamp_ = stamp;
   publish(stamp);
 }
 
@@ -71,6 +74,8 @@ void OdometryNode::publish(const ros::Time& stamp) {
 
 bool OdometryNode::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
   odometry_.reset();
+  stamps_.reset();
+  ROS_INFO("odometry: reset on request");
   res.success = true;
   res.message = "odometry reset to the origin of " + options_.odom_frame;
   return true;

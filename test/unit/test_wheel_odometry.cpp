@@ -1,8 +1,12 @@
 #include "view_graph_nav/motion/wheel_odometry.h"
 
+#include <climits>
 #include <cmath>
+#include <cstdint>
 
 #include <gtest/gtest.h>
+
+#include "view_graph_nav/motion/encoder_stamps.h"
 
 namespace vgn {
 namespace {
@@ -59,6 +63,72 @@ TEST(WheelOdometry, ResetReturnsToOrigin) {
   odo.reset();
   EXPECT_EQ(odo.pose().x, 0.0);
   EXPECT_EQ(odo.covariance().norm(), 0.0);
+}
+
+TEST(EncoderStampGate, DuplicateAndOutOfOrderReadingsAreDroppedNeverAReset) {
+  EncoderStampGate gate;
+  EXPECT_EQ(gate.decide(10.0, 10.0).verdict, EncoderStampVerdict::kUse);
+  const EncoderStampDecision next = gate.decide(10.02, 10.02);
+  EXPECT_EQ(next.verdict, EncoderStampVerdict::kUse);
+  EXPECT_NEAR(next.check_step_s, 0.02, 1e-12);
+  EXPECT_EQ(gate.decide(10.02, 10.03).verdict, EncoderStampVerdict::kDropOld);  // duplicate
+  EXPECT_EQ(gate.decide(9.0, 10.03).verdict, EncoderStampVerdict::kDropOld);    // out of order
+  const EncoderStampDecision after = gate.decide(10.04, 10.04);
+  EXPECT_EQ(after.verdict, EncoderStampVerdict::kUse);
+  EXPECT_NEAR(after.check_step_s, 0.02, 1e-12);  // against the last used stamp
+}
+
+TEST(EncoderStampGate, OnlyAClockJumpBackwardsResetsOnce) {
+  EncoderStampGate gate;
+  EXPECT_EQ(gate.decide(50.0, 50.0).verdict, EncoderStampVerdict::kUse);
+  EXPECT_EQ(gate.decide(0.5, 0.5).verdict, EncoderStampVerdict::kReset);  // the simulator restarted
+  EXPECT_EQ(gate.decide(0.52, 0.52).verdict, EncoderStampVerdict::kUse);
+  EXPECT_EQ(gate.decide(0.54, 0.54).verdict, EncoderStampVerdict::kUse);
+}
+
+TEST(EncoderStampGate, AFarFutureStampIsDroppedAndDoesNotBlockLaterReadings) {
+  EncoderStampGate gate;
+  EXPECT_EQ(gate.decide(10.0, 10.0).verdict, EncoderStampVerdict::kUse);
+  EXPECT_EQ(gate.decide(10.0 + 1e6, 10.02).verdict, EncoderStampVerdict::kDropFuture);
+  EXPECT_EQ(gate.decide(10.04, 10.04).verdict, EncoderStampVerdict::kUse);
+}
+
+TEST(EncoderStampGate, Int32MaxTicksOverALongGapAreRefusedByTheCappedStep) {
+  // Even with a clock that really advanced 1e6 s, the increment is checked against max_gap_s.
+  EncoderStampGate gate;
+  WheelOdometry odo(geometry(), PathIntegratorOptions{});
+  std::string why;
+  ASSERT_EQ(gate.decide(10.0, 10.0).verdict, EncoderStampVerdict::kUse);
+  const EncoderStampDecision d = gate.decide(10.0 + 1e6, 10.0 + 1e6);
+  ASSERT_EQ(d.verdict, EncoderStampVerdict::kUse);
+  EXPECT_DOUBLE_EQ(d.check_step_s, EncoderStampOptions{}.max_gap_s);
+  EXPECT_FALSE(odo.addTicks(INT_MAX, INT_MAX, d.check_step_s, &why));
+  EXPECT_FALSE(why.empty());
+  EXPECT_EQ(odo.pose().x, 0.0);
+}
+
+TEST(EncoderStampGate, SeededFuzzNeverAcceptsAStampBeforeTheLastUsedOne) {
+  EncoderStampGate gate;
+  std::uint64_t state = 7;
+  auto next = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return static_cast<double>(state >> 11) / static_cast<double>(1ULL << 53);
+  };
+  double clock = 0.0, last_used = -1.0;
+  int resets = 0;
+  for (int i = 0; i < 20000; ++i) {
+    clock += 0.02;
+    const double stamp = clock + (next() - 0.7) * 0.2;  // jittered, often out of order
+    const EncoderStampDecision d = gate.decide(stamp, clock);
+    if (d.verdict == EncoderStampVerdict::kUse) {
+      EXPECT_GT(stamp, last_used);
+      EXPECT_GT(d.check_step_s, 0.0);
+      EXPECT_LE(d.check_step_s, EncoderStampOptions{}.max_gap_s);
+      last_used = stamp;
+    }
+    resets += d.verdict == EncoderStampVerdict::kReset ? 1 : 0;
+  }
+  EXPECT_EQ(resets, 0);  // the clock never went back
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include "view_graph_nav/WheelEncoders.h"
+#include "view_graph_nav/motion/encoder_stamps.h"
 #include "view_graph_nav/motion/wheel_odometry.h"
 #include "view_graph_nav/ros/odometry_options.h"
 
@@ -28,8 +29,8 @@ class OdometryNode {
   ros::Subscriber encoders_sub_;
   ros::ServiceServer reset_srv_;
   tf2_ros::TransformBroadcaster tf_;
-  ros::Time last_stamp_;
-  bool have_stamp_ = false;
+  EncoderStampGate stamps_;
+  unsigned long dropped_ = 0;
 };
 
 }  // namespace vgn
