@@ -87,8 +87,8 @@ vgn_add_layer(motion
 vgn_add_layer(graph
   SOURCES
     src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/graph_mapper.cpp
-    src/graph/measurements.cpp src/graph/pose_graph.cpp src/graph/pose_graph_io.cpp src/graph/relaxation.cpp
-    src/graph/solve_outcome.cpp
+    src/graph/mapper_journal.cpp src/graph/measurements.cpp src/graph/pose_graph.cpp src/graph/pose_graph_io.cpp
+    src/graph/relaxation.cpp src/graph/solve_outcome.cpp
     src/graph/synthetic_graph.cpp src/graph/view_graph.cpp src/graph/view_graph_io.cpp
   DEPENDS core vision
   PRIVATE_LIBS Ceres::ceres)
@@ -173,7 +173,7 @@ if(CATKIN_ENABLE_TESTING)
   set(VGN_UNIT_TESTS_vision snapshot_ops)
   set(VGN_UNIT_TESTS_motion combined_homing diff_drive motion_model path_integrator wheel_odometry)
   set(VGN_UNIT_TESTS_graph
-    embedding embedding_costs graph_mapper input_fuzz pose_graph relaxation synthetic_graph view_graph
+    embedding embedding_costs graph_mapper input_fuzz mapper_journal pose_graph relaxation synthetic_graph view_graph
     view_graph_io)
   set(VGN_UNIT_TESTS_sim
     arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)

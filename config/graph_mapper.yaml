@@ -8,3 +8,6 @@ total_move_threshold_m: 1.0e-5
 max_node_updates: 200         # relaxation cap per measurement
 max_iterations: 200           # batch optimisation (optimize service)
 node_marker_size_m: 0.03
+snapshot_pixels: 72           # the camera's pixel count (robot.yaml camera.pixels); add_node refuses other lengths
+journal: ""                   # append-only journal of every accepted operation ("" = none; launch files set one)
+autoload: true                # on start, replay the journal (a respawned mapper comes back with its graph)

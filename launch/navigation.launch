@@ -9,6 +9,8 @@
   <arg name="rviz" default="false"/>
   <arg name="rviz_config" default="$(find view_graph_nav)/config/rviz/sim.rviz"/>
   <arg name="mapper" default="true" doc="start graph_mapper (it publishes map → odom)"/>
+  <arg name="journal" default="$(optenv ROS_HOME /tmp)/view_graph_nav/$(anon graph_mapper).journal"
+       doc="graph_mapper's crash-safe journal: one file per launch, replayed when it is respawned"/>
 
   <include file="$(find view_graph_nav)/launch/sim.launch">
     <arg name="arena" value="$(arg arena)"/>
@@ -27,7 +29,10 @@
     <param name="seed" value="$(eval int(arg('seed')) + 2)"/>
   </node>
 
-  <node if="$(arg mapper)" pkg="view_graph_nav" type="graph_mapper" name="graph_mapper" output="screen">
+  <!-- respawn: after a crash the mapper comes back with its graph from the journal; its clients wait. -->
+  <node if="$(arg mapper)" pkg="view_graph_nav" type="graph_mapper" name="graph_mapper" output="screen"
+        respawn="true" respawn_delay="1">
     <rosparam file="$(find view_graph_nav)/config/graph_mapper.yaml" command="load"/>
+    <param name="journal" value="$(arg journal)"/>
   </node>
 </launch>

@@ -1,6 +1,7 @@
 #include "view_graph_nav/ros/graph_mapper_node.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include <geometry_msgs/PoseArray.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -19,6 +20,7 @@ GraphMapperOptions mapperOptions(const GraphMapperNodeOptions& o) {
   m.relaxation.total_move_threshold_m = o.total_move_threshold_m;
   m.relaxation.max_node_updates = o.max_node_updates;
   m.batch.max_iterations = o.max_iterations;
+  m.snapshot_pixels = o.snapshot_pixels;
   return m;
 }
 
@@ -51,6 +53,7 @@ GraphMapperNode::GraphMapperNode(const GraphMapperNodeOptions& options, ros::Nod
   graph_pub_ = nh.advertise<view_graph_nav::ViewGraph>("view_graph", 1, /*latch=*/true);
   markers_pub_ = nh.advertise<visualization_msgs::MarkerArray>("view_graph_markers", 1, /*latch=*/true);
   poses_pub_ = nh.advertise<geometry_msgs::PoseArray>("node_poses", 1, /*latch=*/true);
+  openJournal();  // before the services: nothing is accepted before the old graph is back
   services_.push_back(nh.advertiseService("add_node", &GraphMapperNode::onAddNode, this));
   services_.push_back(nh.advertiseService("add_relation", &GraphMapperNode::onAddRelation, this));
   services_.push_back(nh.advertiseService("mark_edge", &GraphMapperNode::onMarkEdge, this));
@@ -72,7 +75,10 @@ bool GraphMapperNode::onAddNode(view_graph_nav::AddNode::Request& req, view_grap
   answer(res, "add_node", [&] {
     Pose2 pose;
     if (!fromPose2DMsg(req.odometry_pose, &pose)) throw InvalidArgument("odometry_pose has a non-finite value");
-    res.id = mapper_.addNode(fromSnapshotMsg(req.snapshot), pose, fromArray9(req.odometry_covariance));
+    const Snapshot snapshot = fromSnapshotMsg(req.snapshot);
+    const Eigen::Matrix3d covariance = fromArray9(req.odometry_covariance);
+    res.id = mapper_.addNode(snapshot, pose, covariance);
+    journal_.addNode(snapshot, pose, covariance);
     res.message = "node " + std::to_string(res.id);
   });
   if (res.success) publishGraph(false);
@@ -92,6 +98,7 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
       if (!fromPose2DMsg(m.delta, &r.delta)) throw InvalidArgument("pose relation: delta has a non-finite value");
       r.covariance = fromArray9(m.covariance);
       report = mapper_.addPoseRelation(r);
+      journal_.addPoseRelation(r);
     } else if (req.type == view_graph_nav::AddRelation::Request::TRIPLET) {
       const auto& m = req.triplet;
       TripletMeasurement t;
@@ -104,6 +111,7 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
         for (int c = 0; c < 4; ++c) t.covariance(r, c) = m.covariance[static_cast<std::size_t>(4 * r + c)];
       }
       report = mapper_.addTriplet(t);
+      journal_.addTriplet(t);
     } else if (req.type == view_graph_nav::AddRelation::Request::HEADING) {
       HeadingMeasurement h;
       h.from = req.heading.from;
@@ -111,6 +119,7 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
       h.delta_rad = req.heading.delta_rad;
       h.variance_rad2 = req.heading.variance_rad2;
       report = mapper_.addHeading(h);
+      journal_.addHeading(h);
     } else {
       throw InvalidArgument("unknown relation type " + std::to_string(req.type) +
                             " (expected POSE_RELATION=0, TRIPLET=1 or HEADING=2)");
@@ -131,12 +140,15 @@ bool GraphMapperNode::onMarkEdge(view_graph_nav::MarkEdge::Request& req, view_gr
     switch (req.kind) {
       case view_graph_nav::MarkEdge::Request::TRAVERSABLE:
         mapper_.markEdge(req.a, req.b, EdgeKind::kTraversable);
+        journal_.markEdge(req.a, req.b, EdgeKind::kTraversable);
         break;
       case view_graph_nav::MarkEdge::Request::NON_TRAVERSABLE:
         mapper_.markEdge(req.a, req.b, EdgeKind::kNonTraversable);
+        journal_.markEdge(req.a, req.b, EdgeKind::kNonTraversable);
         break;
       case view_graph_nav::MarkEdge::Request::DEAD_END:
         mapper_.addDeadEnd(req.a, req.bearing_rad);
+        journal_.addDeadEnd(req.a, req.bearing_rad);
         break;
       default:
         throw InvalidArgument("unknown edge kind " + std::to_string(req.kind));
@@ -176,6 +188,7 @@ bool GraphMapperNode::onSave(view_graph_nav::GraphFile::Request& req, view_graph
   return answer(res, "save_graph", [&] {
     mapper_.save(req.path);
     res.message = "saved " + std::to_string(mapper_.graph().nodeCount()) + " nodes to " + req.path;
+    if (journal_.isOpen()) res.message += " (journal: " + std::to_string(journal_.records()) + " records)";
   });
 }
 
@@ -183,6 +196,7 @@ bool GraphMapperNode::onLoad(view_graph_nav::GraphFile::Request& req, view_graph
   std::lock_guard<std::mutex> lock(mutex_);
   answer(res, "load_graph", [&] {
     mapper_.load(req.path);
+    journal_.restartFrom(mapper_);
     res.message = "loaded " + std::to_string(mapper_.graph().nodeCount()) + " nodes from " + req.path;
   });
   if (res.success) publishGraph(true);
@@ -193,6 +207,7 @@ bool GraphMapperNode::onOptimize(view_graph_nav::Optimize::Request& req, view_gr
   std::lock_guard<std::mutex> lock(mutex_);
   answer(res, "optimize", [&] {
     const SolveReport r = mapper_.optimize(req.method);
+    journal_.optimize(req.method);
     res.iterations = r.iterations;
     res.final_cost = r.final_cost;
     res.time_s = r.time_s;
@@ -209,8 +224,33 @@ bool GraphMapperNode::onRecalibrate(view_graph_nav::Recalibrate::Request& req,
     Pose2 pose;
     if (!fromPose2DMsg(req.odometry_pose, &pose)) throw InvalidArgument("odometry_pose has a non-finite value");
     mapper_.recalibrate(req.node_id, pose, req.heading_offset_rad);
+    journal_.recalibrate(req.node_id, pose, req.heading_offset_rad);
     res.message = "recalibrated at node " + std::to_string(req.node_id);
   });
+}
+
+void GraphMapperNode::openJournal() {
+  if (options_.journal.empty()) {
+    ROS_INFO("graph_mapper: no journal (~journal is empty): the graph is lost with the process");
+    return;
+  }
+  try {
+    const JournalReplay r = journal_.open(options_.journal, options_.autoload, &mapper_);
+    if (!r.warning.empty()) ROS_WARN("graph_mapper: %s", r.warning.c_str());
+    if (options_.autoload) {
+      ROS_INFO("graph_mapper: reloaded %d nodes (%d records) from the journal %s", mapper_.graph().nodeCount(),
+               r.records, options_.journal.c_str());
+    } else {
+      ROS_INFO("graph_mapper: ~autoload is false: started a new journal %s", options_.journal.c_str());
+    }
+  } catch (const ConfigError& e) {
+    const std::string aside = options_.journal + ".unreadable-" + std::to_string(ros::WallTime::now().sec);
+    std::rename(options_.journal.c_str(), aside.c_str());
+    ROS_ERROR("graph_mapper: cannot replay the journal (%s); moved it to %s and started an empty graph",
+              e.what(), aside.c_str());
+    mapper_ = GraphMapper(mapperOptions(options_));
+    journal_.open(options_.journal, false, &mapper_);
+  }
 }
 
 void GraphMapperNode::onTfTimer(const ros::TimerEvent&) {

@@ -9,7 +9,7 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   const YamlReader r(node, source);
   r.rejectUnknownKeys(withNodeKeys({"map_frame", "odom_frame", "tf_rate_hz", "tf_future_s", "move_threshold_m",
                                     "total_move_threshold_m", "max_node_updates", "max_iterations",
-                                    "node_marker_size_m"}));
+                                    "node_marker_size_m", "snapshot_pixels", "journal", "autoload"}));
   GraphMapperNodeOptions o;
   o.map_frame = r.optionalString("map_frame", o.map_frame);
   o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
@@ -20,6 +20,9 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   o.max_node_updates = r.positiveInt("max_node_updates", o.max_node_updates);
   o.max_iterations = r.positiveInt("max_iterations", o.max_iterations);
   o.node_marker_size_m = r.positiveDouble("node_marker_size_m", o.node_marker_size_m);
+  o.journal = r.optionalString("journal", o.journal);
+  o.autoload = r.optionalBool("autoload", o.autoload);
+  o.snapshot_pixels = r.positiveInt("snapshot_pixels", o.snapshot_pixels);
   return o;
 }
 

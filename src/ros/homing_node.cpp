@@ -12,6 +12,10 @@
 
 namespace vgn {
 
+namespace {
+constexpr double kMapperWaitS = 30.0;  // wall time for a respawning graph_mapper
+}  // namespace
+
 HomingNode::HomingNode(const HomingNodeOptions& options, ros::NodeHandle nh)
     : options_(options),
       move_relative_(options.controller.homing.relative_integrator),
@@ -124,7 +128,15 @@ void HomingNode::onHomeGoal() {
   std::string why;
   if (goal->node_id >= 0) {
     view_graph_nav::GetGraph srv;
-    if (!ros::service::call(options_.get_graph_service, srv) || !srv.response.success) {
+    // A respawning graph_mapper is back within seconds with its graph (its journal): wait for it.
+    bool answered = ros::service::call(options_.get_graph_service, srv);
+    if (!answered) {
+      ROS_WARN("homing: %s did not answer; waiting up to %.0f s for graph_mapper to come back",
+               options_.get_graph_service.c_str(), kMapperWaitS);
+      answered = ros::service::waitForService(options_.get_graph_service, ros::Duration(kMapperWaitS)) &&
+                 ros::service::call(options_.get_graph_service, srv);
+    }
+    if (!answered || !srv.response.success) {
       why = "cannot get node " + std::to_string(goal->node_id) + ": service " + options_.get_graph_service +
             " did not answer";
     } else if (goal->node_id >= static_cast<int>(srv.response.graph.nodes.size())) {
@@ -179,9 +191,8 @@ void HomingNode::onMoveGoal() {
     home_server_.setAborted(r, "preempted by a move goal");
   }
   std::string why;
-  if (!std::isfinite(goal->turn_rad) || !std::isfinite(goal->distance_m) || goal->distance_m < 0.0) {
-    why = "turn_rad and distance_m must be finite and distance_m >= 0";
-  } else {
+  why = polarMotionProblem({goal->turn_rad, goal->distance_m});
+  if (why.empty()) {
     sensorsReady(&why);
   }
   if (!why.empty()) {

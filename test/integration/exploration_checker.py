@@ -4,13 +4,20 @@ the explore action's feedback arrives and its node count grows; cancelling pause
 stays, the robot stops); a new goal resumes and reaches the node budget; the final graph is connected;
 node positions, after a rigid alignment, lie within position_tolerance_m of the truth (the true pose
 of each node is the ground truth when it appears on the latched view_graph, the robot at rest);
-save_graph then load_graph gives the same graph back."""
+save_graph then load_graph gives the same graph back. With kill_mapper, graph_mapper is killed with
+SIGKILL twice: while paused (the respawned mapper must export byte for byte the graph saved just before
+the kill) and while exploring (the run must still reach its node budget)."""
 import math
 import os
+import signal
 import threading
+import time
 import unittest
+import xmlrpc.client
 
 import actionlib
+import rosgraph
+import rosnode
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
@@ -72,6 +79,8 @@ class ExplorationTest(unittest.TestCase):
         self.tolerance_m = rospy.get_param("~position_tolerance_m", 0.10)
         self.sim_limit_s = rospy.get_param("~sim_time_limit_s", 2000.0)
         self.graph_file = rospy.get_param("~graph_file", "/tmp/vgn_exploration_test/graph.yaml")
+        self.kill_mapper = rospy.get_param("~kill_mapper", False)
+        self.mapper_name = rospy.get_param("~mapper_name", "/graph_mapper")
         self.lock = threading.Lock()
         self.truth = None
         self.node_truth = []
@@ -112,6 +121,50 @@ class ExplorationTest(unittest.TestCase):
             self.assertLess(rospy.Time.now(), deadline, "sim time limit waiting for " + what)
             rospy.sleep(0.05)
 
+    def mapper_pid(self):
+        try:
+            uri = rosnode.get_api_uri(rosgraph.Master(rospy.get_name()), self.mapper_name, skip_cache=True)
+            return xmlrpc.client.ServerProxy(uri).getPid(rospy.get_name())[2] if uri else None
+        except Exception:  # the registration of a dead process, or none yet
+            return None
+
+    def kill_and_wait_for_respawn(self):
+        """SIGKILL graph_mapper; returns once a new process answers get_graph (wall seconds taken)."""
+        pid = self.mapper_pid()
+        self.assertIsNotNone(pid, "no pid for " + self.mapper_name)
+        start = time.time()
+        os.kill(pid, signal.SIGKILL)
+        while True:
+            self.assertLess(time.time() - start, 60.0, "graph_mapper did not come back within 60 s")
+            new_pid = self.mapper_pid()
+            if new_pid is not None and new_pid != pid:
+                try:
+                    self.get_graph()
+                    break
+                except (rospy.ServiceException, rospy.ROSException):
+                    pass
+            time.sleep(0.05)
+        rospy.loginfo("exploration_checker: graph_mapper pid %d killed with SIGKILL, pid %d answers after %.1f s",
+                      pid, new_pid, time.time() - start)
+        return time.time() - start
+
+    def check_kill_while_paused(self):
+        """The respawned mapper exports the same bytes as the dead one did just before the kill."""
+        folder = os.path.dirname(self.graph_file)
+        before_file, after_file = os.path.join(folder, "before_kill.yaml"), os.path.join(folder, "after_kill.yaml")
+        saved = self.save_graph(path=before_file)
+        self.assertTrue(saved.success, saved.message)
+        self.kill_and_wait_for_respawn()
+        again = self.save_graph(path=after_file)
+        self.assertTrue(again.success, again.message)
+        with open(before_file, "rb") as f:
+            before = f.read()
+        with open(after_file, "rb") as f:
+            after = f.read()
+        rospy.loginfo("exploration_checker: before the kill '%s', after the respawn '%s': %s", saved.message,
+                      again.message, "byte-identical" if before == after else "DIFFERENT")
+        self.assertEqual(before, after, "the respawned graph_mapper's export differs from the one before the kill")
+
     def send(self, max_nodes):
         self.client.send_goal(ExploreGoal(max_nodes=max_nodes, max_time_s=0.0), feedback_cb=self.on_feedback)
 
@@ -135,9 +188,15 @@ class ExplorationTest(unittest.TestCase):
         self.assertLess(moved, 0.005, "the robot moved %.3f m while paused" % moved)
         self.assertEqual(len(self.get_graph().graph.nodes), paused_nodes, "nodes were added while paused")
         rospy.loginfo("exploration_checker: paused at %d nodes, robot still (%.4f m in 3 s)", paused_nodes, moved)
+        if self.kill_mapper:
+            self.check_kill_while_paused()
 
         # 3. A new goal resumes and reaches the budget.
         self.send(self.max_nodes)
+        if self.kill_mapper:  # and once mid-run, while the explorer is calling it
+            self.wait_sim(lambda: self.feedback and self.feedback[-1].nodes >= paused_nodes + 3,
+                          "%d nodes in the feedback" % (paused_nodes + 3))
+            self.kill_and_wait_for_respawn()
         self.wait_sim(lambda: self.client.get_state() not in (GoalStatus.ACTIVE, GoalStatus.PENDING),
                       "the explore result")
         result = self.client.get_result()

@@ -1,4 +1,5 @@
-// Seeded fuzz-style tests: mutations of valid inputs, per parser (g2o, TORO, view-graph file) and per mapper request type (the services' core calls). Every input is either refused with
+// Seeded fuzz-style tests: mutations of valid inputs, per parser (g2o, TORO, view-graph file, mapper
+// journal) and per mapper request type (the services' core calls). Every input is either refused with
 // a reason (and the state is exactly as before, the message has no raw control byte) or accepted, and
 // an accepted input never poisons later calls: both batch solvers still succeed.
 #include <cmath>
@@ -14,6 +15,7 @@
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/graph/graph_mapper.h"
+#include "view_graph_nav/graph/mapper_journal.h"
 #include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/view_graph_io.h"
 
@@ -333,6 +335,43 @@ TEST(ParserFuzz, ViewGraphFile) {
         EXPECT_NO_THROW(solveSe2Batch(&g));
       }
     }, mutated);
+  }
+}
+
+std::string tempPath(const std::string& name) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "vgn_test_input_fuzz";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+TEST(ParserFuzz, JournalReplay) {
+  const std::string path = tempPath("fuzz.journal");
+  {
+    GraphMapper m;
+    MapperJournal j;
+    j.open(path, false, &m);
+    const GraphMapper seeded = seededMapper();
+    for (const ViewNode& n : seeded.graph().nodes()) {
+      m.addNode(n.snapshot, n.odometry_pose, n.odometry_covariance);
+      j.addNode(n.snapshot, n.odometry_pose, n.odometry_covariance);
+    }
+    for (const PoseRelation& r : seeded.graph().poseRelations()) {
+      m.addPoseRelation(r);
+      j.addPoseRelation(r);
+    }
+  }
+  const std::string text = readFile(path);
+  Rng rng(9);
+  for (int round = 0; round < kRounds; ++round) {
+    const std::string mutated = mutateText(text, &rng);
+    writeFileAtomically(path, mutated);
+    GraphMapper m;
+    MapperJournal j;
+    try {
+      j.open(path, true, &m);
+    } catch (const ConfigError& e) {
+      EXPECT_TRUE(noControlBytes(e.what())) << e.what();
+    }
   }
 }
 

@@ -17,6 +17,7 @@
 #include "view_graph_nav/Recalibrate.h"
 #include "view_graph_nav/ViewGraph.h"
 #include "view_graph_nav/graph/graph_mapper.h"
+#include "view_graph_nav/graph/mapper_journal.h"
 #include "view_graph_nav/ros/graph_mapper_options.h"
 
 namespace vgn {
@@ -41,10 +42,14 @@ class GraphMapperNode {
   void onTfTimer(const ros::TimerEvent& event);
   // Publishes view_graph, view_graph_markers and node_poses; `reloaded` clears old markers first.
   void publishGraph(bool reloaded);
+  // Opens the journal (replaying it under options_.autoload); a journal that cannot be replayed is moved
+  // aside (named in the log) and a new one started.
+  void openJournal();
 
   GraphMapperNodeOptions options_;
   mutable std::mutex mutex_;
   GraphMapper mapper_;
+  MapperJournal journal_;  // open when options_.journal is set
   ros::Publisher graph_pub_;
   ros::Publisher markers_pub_;
   ros::Publisher poses_pub_;

@@ -19,6 +19,11 @@ struct GraphMapperNodeOptions {
   int max_node_updates = 200;        // relaxation cap per measurement
   int max_iterations = 200;          // batch solver iterations
   double node_marker_size_m = 0.03;
+  // Crash-safe persistence (graph/mapper_journal.h): every accepted operation is appended to this file
+  // and synced before the answer; empty = none.
+  std::string journal;
+  bool autoload = true;              // on start, replay the journal (a respawned mapper has its graph back)
+  int snapshot_pixels = 72;          // the camera's pixel count (robot.yaml camera.pixels); add_node refuses others
 };
 
 GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const std::string& source);
