@@ -98,7 +98,8 @@ vgn_add_layer(exploration
   DEPENDS core robot vision motion graph)
 vgn_add_layer(sim
   SOURCES
-    src/sim/arena.cpp src/sim/arena_generator.cpp src/sim/arena_io.cpp src/sim/panorama_renderer.cpp
+    src/sim/arena.cpp src/sim/arena_generator.cpp src/sim/arena_io.cpp src/sim/consumer_pacing.cpp
+    src/sim/panorama_renderer.cpp
     src/sim/ray_caster.cpp src/sim/robot.cpp src/sim/simulation.cpp src/sim/world.cpp
   DEPENDS core robot vision motion
   PRIVATE_LIBS box2d::box2d)

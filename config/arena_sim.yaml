@@ -10,3 +10,7 @@ world_frame: world
 base_frame: base_link
 map_frame: map
 publish_world_to_map: true   # static world → map at the start pose, for rviz only
+hold_for_consumers: true      # hold /clock while a driving controller or the snapshot/odom stream lags (load)
+max_command_lag_s: 0.15       # a driving controller answers within this (sim time; homing runs at 20 Hz)
+max_stamp_lag_s: 0.3          # snapshot / odom stamps lag the clock by at most this (sim time)
+consumer_wait_s: 2.0          # wall time to wait for a lagging consumer before giving it up (it stopped/died)

@@ -15,7 +15,11 @@
 namespace vgn {
 
 ArenaSimNode::ArenaSimNode(const ArenaSimOptions& options, ros::NodeHandle nh, ros::NodeHandle private_nh)
-    : options_(options), nh_(nh), private_nh_(private_nh) {
+    : options_(options),
+      nh_(nh),
+      private_nh_(private_nh),
+      pacer_({options.hold_for_consumers, options.max_command_lag_s, options.max_stamp_lag_s},
+             {"snapshot", "odom"}) {
   arena_ = loadArena(options_.arena_file);
   const RobotDescription robot = loadRobotDescription(options_.robot_file);
   validateArena(arena_, options_.arena_file, robot.drive.body_radius_m);
@@ -34,6 +38,12 @@ ArenaSimNode::ArenaSimNode(const ArenaSimOptions& options, ros::NodeHandle nh, r
   ir_pub_ = nh_.advertise<view_graph_nav::IrReadings>("ir", 50);
   markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("arena_markers", 1, /*latch=*/true);
   cmd_vel_sub_ = nh_.subscribe("cmd_vel", 10, &ArenaSimNode::onCmdVel, this);
+  if (options_.hold_for_consumers) {
+    snapshot_sub_ = nh_.subscribe<view_graph_nav::Snapshot>(
+        "snapshot", 5, [this](const view_graph_nav::Snapshot::ConstPtr& m) { pacer_.onStamp(0, m->header.stamp.toSec()); });
+    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>(
+        "odom", 50, [this](const nav_msgs::Odometry::ConstPtr& m) { pacer_.onStamp(1, m->header.stamp.toSec()); });
+  }
   reset_srv_ = private_nh_.advertiseService("reset", &ArenaSimNode::onReset, this);
   set_pose_srv_ = private_nh_.advertiseService("set_pose", &ArenaSimNode::onSetPose, this);
 
@@ -61,6 +71,7 @@ void ArenaSimNode::onCmdVel(const geometry_msgs::Twist& msg) {
     }
   }
   sim_->setCommand(msg.linear.x, msg.angular.z);
+  pacer_.onCommand(sim_->time_s(), msg.linear.x != 0.0 || msg.angular.z != 0.0);
   last_command_time_s_ = sim_->time_s();
   moving_ = true;
 }
@@ -70,6 +81,7 @@ bool ArenaSimNode::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Respo
   sim_->setCommand(0.0, 0.0);
   res.success = sim_->setPose(arena_.start, &why);
   res.message = res.success ? "robot back at the arena's start pose" : "cannot reset: " + why;
+  pacer_.reset();
   previous_pose_ = sim_->pose();
   return true;
 }
@@ -144,11 +156,42 @@ void ArenaSimNode::run() {
   const double sim_start = sim_->time_s();
   while (ros::ok()) {
     stepOnce();
+    holdForConsumers();
     if (options_.real_time_factor > 0.0) {
       const ros::WallTime due = wall_start + ros::WallDuration((sim_->time_s() - sim_start) / options_.real_time_factor);
       const ros::WallDuration wait = due - ros::WallTime::now();
       if (wait > ros::WallDuration(0.0)) wait.sleep();
     }
+  }
+}
+
+void ArenaSimNode::holdForConsumers() {
+  const double now = sim_->time_s();
+  if (!pacer_.waitingFor(now).empty()) {
+    ++holds_;
+    const ros::WallTime start = ros::WallTime::now();
+    while (ros::ok() && !pacer_.waitingFor(now).empty()) {
+      if ((ros::WallTime::now() - start).toSec() > options_.consumer_wait_s) {
+        ++give_ups_;
+        ROS_WARN_THROTTLE(10.0, "arena_sim: %s did not catch up within %.1f s wall; not waiting for it until it "
+                          "reports again (%ld give-ups)", pacer_.giveUp(now).c_str(), options_.consumer_wait_s,
+                          give_ups_);
+        break;
+      }
+      ros::WallDuration(0.0005).sleep();
+      ros::spinOnce();
+    }
+    held_wall_s_ += (ros::WallTime::now() - start).toSec();
+  }
+  if (now >= next_report_sim_s_) {
+    static const ros::WallTime wall_start = ros::WallTime::now();
+    const double wall = (ros::WallTime::now() - wall_start).toSec();
+    if (wall > 0.0 && now > 0.0) {
+      ROS_INFO("arena_sim: sim %.0f s in %.1f s wall: real-time factor %.2f (target %g); clock held %ld times, "
+               "%.1f s wall, for lagging consumers; %ld give-ups", now, wall, now / wall, options_.real_time_factor,
+               holds_, held_wall_s_, give_ups_);
+    }
+    next_report_sim_s_ = now + 60.0;
   }
 }
 

@@ -9,6 +9,7 @@ ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& 
   const YamlReader r(node, source);
   r.rejectUnknownKeys(withNodeKeys({"arena_file", "robot_file", "step_s", "real_time_factor", "seed",
                                     "encoder_rate_hz", "ir_rate_hz", "ground_truth_rate_hz", "cmd_vel_timeout_s",
+                                    "hold_for_consumers", "max_command_lag_s", "max_stamp_lag_s", "consumer_wait_s",
                                     "world_frame", "base_frame", "map_frame", "publish_world_to_map"}));
   ArenaSimOptions o;
   o.arena_file = r.requiredString("arena_file");
@@ -20,6 +21,10 @@ ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& 
   o.ir_rate_hz = r.positiveDouble("ir_rate_hz", o.ir_rate_hz);
   o.ground_truth_rate_hz = r.positiveDouble("ground_truth_rate_hz", o.ground_truth_rate_hz);
   o.cmd_vel_timeout_s = r.positiveDouble("cmd_vel_timeout_s", o.cmd_vel_timeout_s);
+  o.hold_for_consumers = r.optionalBool("hold_for_consumers", o.hold_for_consumers);
+  o.max_command_lag_s = r.positiveDouble("max_command_lag_s", o.max_command_lag_s);
+  o.max_stamp_lag_s = r.positiveDouble("max_stamp_lag_s", o.max_stamp_lag_s);
+  o.consumer_wait_s = r.positiveDouble("consumer_wait_s", o.consumer_wait_s);
   o.world_frame = r.optionalString("world_frame", o.world_frame);
   o.base_frame = r.optionalString("base_frame", o.base_frame);
   o.map_frame = r.optionalString("map_frame", o.map_frame);

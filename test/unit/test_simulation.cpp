@@ -6,6 +6,7 @@
 
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/motion/wheel_odometry.h"
+#include "view_graph_nav/sim/consumer_pacing.h"
 
 namespace vgn {
 namespace {
@@ -97,6 +98,30 @@ TEST(Simulation, InvalidOptionsAreRefused) {
   EXPECT_THROW(Simulation(arena, robot, o), InvalidArgument);
   Simulation sim(arena, robot, SimulationOptions{});
   EXPECT_THROW(sim.setCommand(std::nan(""), 0.0), InvalidArgument);
+}
+
+TEST(ConsumerPacer, HoldsTheClockOnlyForADrivingControllerOrALaggingStream) {
+  ConsumerPacer pacer({true, 0.15, 0.3}, {"snapshot", "odom"});
+  EXPECT_EQ(pacer.waitingFor(10.0), "");  // nobody reported yet: never wait for a node that is not there
+  pacer.onCommand(10.0, true);
+  EXPECT_EQ(pacer.waitingFor(10.1), "");
+  EXPECT_EQ(pacer.waitingFor(10.2), "cmd_vel");  // the controller is 4 periods late
+  pacer.onCommand(10.2, true);
+  EXPECT_EQ(pacer.waitingFor(10.2), "");
+  pacer.onCommand(10.25, false);  // it stopped the robot: no more commands expected
+  EXPECT_EQ(pacer.waitingFor(20.0), "");
+  pacer.onStamp(0, 20.0);
+  EXPECT_EQ(pacer.waitingFor(20.2), "");
+  EXPECT_EQ(pacer.waitingFor(20.4), "snapshot");
+  EXPECT_EQ(pacer.giveUp(20.4), "snapshot");  // the renderer died: not waited for until it reports
+  EXPECT_EQ(pacer.waitingFor(30.0), "");
+  pacer.onStamp(0, 30.0);
+  EXPECT_EQ(pacer.waitingFor(30.5), "snapshot");
+  pacer.reset();
+  EXPECT_EQ(pacer.waitingFor(40.0), "");
+  ConsumerPacer off({false, 0.15, 0.3}, {"snapshot"});
+  off.onCommand(0.0, true);
+  EXPECT_EQ(off.waitingFor(100.0), "");
 }
 
 }  // namespace

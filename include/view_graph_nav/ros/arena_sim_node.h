@@ -5,12 +5,15 @@
 #include <memory>
 
 #include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include "view_graph_nav/SetPose.h"
+#include "view_graph_nav/Snapshot.h"
 #include "view_graph_nav/ros/arena_sim_options.h"
+#include "view_graph_nav/sim/consumer_pacing.h"
 #include "view_graph_nav/sim/simulation.h"
 
 namespace vgn {
@@ -31,6 +34,9 @@ class ArenaSimNode {
   bool onSetPose(view_graph_nav::SetPose::Request& req, view_graph_nav::SetPose::Response& res);
   void publishGroundTruth(const ros::Time& stamp);
   void publishArenaMarkers();
+  // Holds the clock while a consumer lags (ConsumerPacer), spinning callbacks; logs the achieved
+  // real-time factor now and then.
+  void holdForConsumers();
 
   ArenaSimOptions options_;
   Arena arena_;
@@ -43,6 +49,13 @@ class ArenaSimNode {
   ros::Publisher ir_pub_;
   ros::Publisher markers_pub_;
   ros::Subscriber cmd_vel_sub_;
+  ros::Subscriber snapshot_sub_;
+  ros::Subscriber odom_sub_;
+  ConsumerPacer pacer_;
+  double held_wall_s_ = 0.0;       // wall time the clock was held for consumers
+  long holds_ = 0;
+  long give_ups_ = 0;
+  double next_report_sim_s_ = 0.0;
   ros::ServiceServer reset_srv_;
   ros::ServiceServer set_pose_srv_;
   tf2_ros::StaticTransformBroadcaster static_tf_;

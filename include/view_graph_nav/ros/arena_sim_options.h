@@ -20,6 +20,12 @@ struct ArenaSimOptions {
   double ir_rate_hz = 20.0;
   double ground_truth_rate_hz = 50.0;
   double cmd_vel_timeout_s = 0.5;     // the robot stops when no command came for this long (sim time)
+  // Consumer pacing (sim/consumer_pacing.h): /clock holds while a driving controller or the snapshot /
+  // odom stream lags by more than these (sim time), for at most consumer_wait_s of wall time per episode.
+  bool hold_for_consumers = true;
+  double max_command_lag_s = 0.15;
+  double max_stamp_lag_s = 0.3;
+  double consumer_wait_s = 2.0;
   std::string world_frame = "world";
   std::string base_frame = "base_link";
   std::string map_frame = "map";
