@@ -18,6 +18,9 @@ std::string symmetricProblem(const Eigen::MatrixXd& m, Eigen::VectorXd* eigenval
   if (m.rows() != m.cols() || m.rows() == 0) return "is not a non-empty square matrix";
   if (!m.allFinite()) return "has a non-finite entry";
   const double scale = m.cwiseAbs().maxCoeff();
+  // |c_ij| <= the largest eigenvalue of a positive semi-definite matrix: a larger entry is out of range
+  // (and would overflow the eigen-decomposition).
+  if (scale > kMaxVariance) return "has an entry " + formatNumber(scale) + " above " + formatNumber(kMaxVariance);
   for (Eigen::Index r = 0; r < m.rows(); ++r) {
     for (Eigen::Index c = r + 1; c < m.cols(); ++c) {
       if (std::abs(m(r, c) - m(c, r)) > kSymmetryTolerance * scale) {

@@ -39,6 +39,8 @@ NodeId GraphMapper::addNode(const Snapshot& snapshot, const Pose2& odometry_pose
     throw InvalidArgument("snapshot has " + std::to_string(snapshot.size()) + " pixels, the graph's have " +
                           std::to_string(graph_.nodes().front().snapshot.size()));
   }
+  const std::string pose_why = poseProblem(odometry_pose);
+  if (!pose_why.empty()) throw InvalidArgument("odometry pose: " + pose_why);
   const Pose2 initial = compose(mapFromOdom(), odometry_pose);
   const NodeId id = graph_.addNode(snapshot, initial, odometry_pose, odometry_covariance);
   setReference(id);

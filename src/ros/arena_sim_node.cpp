@@ -154,6 +154,9 @@ void ArenaSimNode::stepOnce() {
 void ArenaSimNode::run() {
   const ros::WallTime wall_start = ros::WallTime::now();
   const double sim_start = sim_->time_s();
+  run_wall_start_ = wall_start;
+  run_sim_start_s_ = sim_start;
+  next_report_sim_s_ = sim_start + 60.0;
   while (ros::ok()) {
     stepOnce();
     holdForConsumers();
@@ -184,11 +187,11 @@ void ArenaSimNode::holdForConsumers() {
     held_wall_s_ += (ros::WallTime::now() - start).toSec();
   }
   if (now >= next_report_sim_s_) {
-    static const ros::WallTime wall_start = ros::WallTime::now();
-    const double wall = (ros::WallTime::now() - wall_start).toSec();
-    if (wall > 0.0 && now > 0.0) {
+    const double wall = (ros::WallTime::now() - run_wall_start_).toSec();
+    const double sim = now - run_sim_start_s_;
+    if (wall > 0.0) {
       ROS_INFO("arena_sim: sim %.0f s in %.1f s wall: real-time factor %.2f (target %g); clock held %ld times, "
-               "%.1f s wall, for lagging consumers; %ld give-ups", now, wall, now / wall, options_.real_time_factor,
+               "%.1f s wall, for lagging consumers; %ld give-ups", sim, wall, sim / wall, options_.real_time_factor,
                holds_, held_wall_s_, give_ups_);
     }
     next_report_sim_s_ = now + 60.0;

@@ -55,7 +55,9 @@ class ArenaSimNode {
   double held_wall_s_ = 0.0;       // wall time the clock was held for consumers
   long holds_ = 0;
   long give_ups_ = 0;
-  double next_report_sim_s_ = 0.0;
+  double next_report_sim_s_ = 60.0;  // sim time of the next real-time-factor log line
+  ros::WallTime run_wall_start_;
+  double run_sim_start_s_ = 0.0;
   ros::ServiceServer reset_srv_;
   ros::ServiceServer set_pose_srv_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
