@@ -22,7 +22,8 @@ void EncoderStampGate::reset() {
 EncoderStampDecision EncoderStampGate::decide(double stamp_s, double now_s) {
   EncoderStampDecision d;
   bool restarted = false;
-  if (std::isfinite(now_s)) {
+  const bool have_now = std::isfinite(now_s) && now_s > 0.0;
+  if (have_now) {
     if (have_clock_ && now_s < last_clock_s_ - options_.clock_jump_back_s) {
       restarted = true;
       have_stamp_ = false;
@@ -30,7 +31,7 @@ EncoderStampDecision EncoderStampGate::decide(double stamp_s, double now_s) {
     have_clock_ = true;
     last_clock_s_ = now_s;
   }
-  if (!std::isfinite(stamp_s) || (std::isfinite(now_s) && stamp_s > now_s + options_.max_future_s)) {
+  if (!std::isfinite(stamp_s) || (have_now && stamp_s > now_s + options_.max_future_s)) {
     d.verdict = EncoderStampVerdict::kDropFuture;
     return d;
   }
@@ -39,14 +40,16 @@ EncoderStampDecision EncoderStampGate::decide(double stamp_s, double now_s) {
     d.check_step_s = options_.first_step_s;
   } else if (stamp_s <= last_stamp_s_) {
     d.verdict = EncoderStampVerdict::kDropOld;
-    return d;
   } else {
     d.verdict = EncoderStampVerdict::kUse;
     d.check_step_s = std::min(stamp_s - last_stamp_s_, options_.max_gap_s);
   }
+  return d;
+}
+
+void EncoderStampGate::used(double stamp_s) {
   have_stamp_ = true;
   last_stamp_s_ = stamp_s;
-  return d;
 }
 
 }  // namespace vgn

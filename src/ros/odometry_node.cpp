@@ -48,6 +48,7 @@ void OdometryNode::onEncoders(const view_graph_nav::WheelEncoders& msg) {
     ROS_WARN_THROTTLE(1.0, "odometry: ignoring wheel_encoders at %.3f: %s", stamp.toSec(), why.c_str());
     return;
   }
+  stamps_.used(stamp.toSec());
   publish(stamp);
 }
 

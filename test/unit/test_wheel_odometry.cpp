@@ -65,14 +65,22 @@ TEST(WheelOdometry, ResetReturnsToOrigin) {
   EXPECT_EQ(odo.covariance().norm(), 0.0);
 }
 
+// The node's use of the gate: decide, integrate, and mark as used what was integrated.
+EncoderStampVerdict feed(EncoderStampGate* gate, double stamp, double now) {
+  const EncoderStampDecision d = gate->decide(stamp, now);
+  if (d.verdict == EncoderStampVerdict::kUse || d.verdict == EncoderStampVerdict::kReset) gate->used(stamp);
+  return d.verdict;
+}
+
 TEST(EncoderStampGate, DuplicateAndOutOfOrderReadingsAreDroppedNeverAReset) {
   EncoderStampGate gate;
-  EXPECT_EQ(gate.decide(10.0, 10.0).verdict, EncoderStampVerdict::kUse);
+  EXPECT_EQ(feed(&gate, 10.0, 10.0), EncoderStampVerdict::kUse);
   const EncoderStampDecision next = gate.decide(10.02, 10.02);
   EXPECT_EQ(next.verdict, EncoderStampVerdict::kUse);
   EXPECT_NEAR(next.check_step_s, 0.02, 1e-12);
-  EXPECT_EQ(gate.decide(10.02, 10.03).verdict, EncoderStampVerdict::kDropOld);  // duplicate
-  EXPECT_EQ(gate.decide(9.0, 10.03).verdict, EncoderStampVerdict::kDropOld);    // out of order
+  gate.used(10.02);
+  EXPECT_EQ(feed(&gate, 10.02, 10.03), EncoderStampVerdict::kDropOld);  // duplicate
+  EXPECT_EQ(feed(&gate, 9.0, 10.03), EncoderStampVerdict::kDropOld);    // out of order
   const EncoderStampDecision after = gate.decide(10.04, 10.04);
   EXPECT_EQ(after.verdict, EncoderStampVerdict::kUse);
   EXPECT_NEAR(after.check_step_s, 0.02, 1e-12);  // against the last used stamp
@@ -80,31 +88,37 @@ TEST(EncoderStampGate, DuplicateAndOutOfOrderReadingsAreDroppedNeverAReset) {
 
 TEST(EncoderStampGate, OnlyAClockJumpBackwardsResetsOnce) {
   EncoderStampGate gate;
-  EXPECT_EQ(gate.decide(50.0, 50.0).verdict, EncoderStampVerdict::kUse);
-  EXPECT_EQ(gate.decide(0.5, 0.5).verdict, EncoderStampVerdict::kReset);  // the simulator restarted
-  EXPECT_EQ(gate.decide(0.52, 0.52).verdict, EncoderStampVerdict::kUse);
-  EXPECT_EQ(gate.decide(0.54, 0.54).verdict, EncoderStampVerdict::kUse);
+  EXPECT_EQ(feed(&gate, 50.0, 50.0), EncoderStampVerdict::kUse);
+  EXPECT_EQ(feed(&gate, 0.5, 0.5), EncoderStampVerdict::kReset);  // the simulator restarted
+  EXPECT_EQ(feed(&gate, 0.52, 0.52), EncoderStampVerdict::kUse);
+  EXPECT_EQ(feed(&gate, 0.54, 0.54), EncoderStampVerdict::kUse);
 }
 
-TEST(EncoderStampGate, AFarFutureStampIsDroppedAndDoesNotBlockLaterReadings) {
+TEST(EncoderStampGate, AFarFutureStampIsDroppedAndALaggingClockIsNot) {
   EncoderStampGate gate;
-  EXPECT_EQ(gate.decide(10.0, 10.0).verdict, EncoderStampVerdict::kUse);
-  EXPECT_EQ(gate.decide(10.0 + 1e6, 10.02).verdict, EncoderStampVerdict::kDropFuture);
-  EXPECT_EQ(gate.decide(10.04, 10.04).verdict, EncoderStampVerdict::kUse);
+  EXPECT_EQ(feed(&gate, 10.0, 10.0), EncoderStampVerdict::kUse);
+  EXPECT_EQ(feed(&gate, 10.0 + 1e6, 10.02), EncoderStampVerdict::kDropFuture);
+  EXPECT_EQ(feed(&gate, 10.04, 10.04), EncoderStampVerdict::kUse);
+  // /clock arrives on its own connection and may lag the readings by seconds under load.
+  EXPECT_EQ(feed(&gate, 15.0, 10.05), EncoderStampVerdict::kUse);
+  // Before the first /clock (now = 0) readings are used.
+  EncoderStampGate fresh;
+  EXPECT_EQ(feed(&fresh, 120.0, 0.0), EncoderStampVerdict::kUse);
 }
 
-TEST(EncoderStampGate, Int32MaxTicksOverALongGapAreRefusedByTheCappedStep) {
+TEST(EncoderStampGate, Int32MaxTicksOverALongGapAreRefusedAndDoNotMoveTheLastStamp) {
   // Even with a clock that really advanced 1e6 s, the increment is checked against max_gap_s.
   EncoderStampGate gate;
   WheelOdometry odo(geometry(), PathIntegratorOptions{});
   std::string why;
-  ASSERT_EQ(gate.decide(10.0, 10.0).verdict, EncoderStampVerdict::kUse);
-  const EncoderStampDecision d = gate.decide(10.0 + 1e6, 10.0 + 1e6);
+  ASSERT_EQ(feed(&gate, 10.0, 10.0), EncoderStampVerdict::kUse);
+  const EncoderStampDecision d = gate.decide(40.0, 40.0);
   ASSERT_EQ(d.verdict, EncoderStampVerdict::kUse);
   EXPECT_DOUBLE_EQ(d.check_step_s, EncoderStampOptions{}.max_gap_s);
-  EXPECT_FALSE(odo.addTicks(INT_MAX, INT_MAX, d.check_step_s, &why));
+  EXPECT_FALSE(odo.addTicks(INT_MAX, INT_MAX, d.check_step_s, &why));  // refused: not used
   EXPECT_FALSE(why.empty());
   EXPECT_EQ(odo.pose().x, 0.0);
+  EXPECT_EQ(gate.decide(10.02, 40.0).verdict, EncoderStampVerdict::kUse);  // still measured from 10.0
 }
 
 TEST(EncoderStampGate, SeededFuzzNeverAcceptsAStampBeforeTheLastUsedOne) {
@@ -124,7 +138,10 @@ TEST(EncoderStampGate, SeededFuzzNeverAcceptsAStampBeforeTheLastUsedOne) {
       EXPECT_GT(stamp, last_used);
       EXPECT_GT(d.check_step_s, 0.0);
       EXPECT_LE(d.check_step_s, EncoderStampOptions{}.max_gap_s);
-      last_used = stamp;
+      if (next() < 0.9) {  // most readings are plausible and integrated
+        gate.used(stamp);
+        last_used = stamp;
+      }
     }
     resets += d.verdict == EncoderStampVerdict::kReset ? 1 : 0;
   }
