@@ -1,6 +1,7 @@
 #include "view_graph_nav/motion/polar_move.h"
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include <gtest/gtest.h>
@@ -226,6 +227,35 @@ TEST(PolarMove, OnTheSimulatedRobot) {
   EXPECT_LT((sim.pose().position() - goal.position()).norm(), 0.004);
   EXPECT_LT(std::abs(wrapAngle(sim.pose().theta - goal.theta)), degToRad(1.0) + 0.012);
   EXPECT_LT(sim.time_s(), 2.5 * (std::abs(p.turn_rad) / 1.5 + p.distance_m / 0.04));
+}
+
+// The move goal's request type, fuzzed: every goal is refused with a reason, or accepted with a finite
+// wrapped turn and a finite timeout (turn 1e308 "succeeded" before, issue 11).
+TEST(PolarMove, SeededFuzzOfMoveGoals) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const double values[] = {0.0, 0.5, -3.0, 7.0, 999.0, 1e3 + 1, 1e308, -1e308, inf, -inf, std::nan(""), 1e-300, 2e5};
+  std::uint64_t state = 3;
+  auto pick = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return values[(state >> 33) % (sizeof(values) / sizeof(values[0]))];
+  };
+  int accepted = 0;
+  for (int round = 0; round < 500; ++round) {
+    const PolarMotion goal{pick(), std::abs(pick()) * (round % 3 == 0 ? -1.0 : 1.0)};
+    const std::string why = polarMotionProblem(goal);
+    PolarMove move(kSectors, {});
+    if (!why.empty()) {
+      EXPECT_THROW(move.start(0.0, {0, 0, 0}, goal), InvalidArgument) << why;
+      continue;
+    }
+    ++accepted;
+    move.start(0.0, {0, 0, 0}, goal);
+    EXPECT_TRUE(std::isfinite(move.timeout_s())) << goal.turn_rad;
+    EXPECT_LE(move.timeout_s(), 1e7) << goal.turn_rad << " " << goal.distance_m;
+  }
+  EXPECT_GT(accepted, 0);
+  EXPECT_NE(polarMotionProblem({1e308, 0.1}), "");
+  EXPECT_EQ(polarMotionProblem({7.0, 0.1}), "");  // wrapped
 }
 
 }  // namespace
