@@ -14,6 +14,10 @@
 
 namespace vgn {
 
+namespace {
+constexpr double kMaxCatchUpS = 0.02;  // wall seconds of lateness the pacing may catch up by running faster
+}  // namespace
+
 ArenaSimNode::ArenaSimNode(const ArenaSimOptions& options, ros::NodeHandle nh, ros::NodeHandle private_nh)
     : options_(options),
       nh_(nh),
@@ -157,13 +161,27 @@ void ArenaSimNode::run() {
   run_wall_start_ = wall_start;
   run_sim_start_s_ = sim_start;
   next_report_sim_s_ = sim_start + 60.0;
+  // The schedule: sim time s is due at pace_origin + s / RTF. Time lost (holding the clock for
+  // consumers, or a step that ran late) moves the origin instead of being caught up in a burst at full
+  // speed, which is exactly what the lagging consumers could not follow.
+  ros::WallTime pace_origin = wall_start;
+  double pace_sim_origin = sim_start;
   while (ros::ok()) {
     stepOnce();
+    const ros::WallTime before_hold = ros::WallTime::now();
     holdForConsumers();
     if (options_.real_time_factor > 0.0) {
-      const ros::WallTime due = wall_start + ros::WallDuration((sim_->time_s() - sim_start) / options_.real_time_factor);
-      const ros::WallDuration wait = due - ros::WallTime::now();
-      if (wait > ros::WallDuration(0.0)) wait.sleep();
+      const ros::WallTime now = ros::WallTime::now();
+      pace_origin += now - before_hold;  // no catch-up for time spent holding
+      const ros::WallTime due =
+          pace_origin + ros::WallDuration((sim_->time_s() - pace_sim_origin) / options_.real_time_factor);
+      const ros::WallDuration wait = due - now;
+      if (wait > ros::WallDuration(0.0)) {
+        wait.sleep();
+      } else if (wait < ros::WallDuration(-kMaxCatchUpS)) {  // late: restart the schedule from here
+        pace_origin = now;
+        pace_sim_origin = sim_->time_s();
+      }
     }
   }
 }

@@ -272,6 +272,10 @@ void HomingNode::onControl(const ros::TimerEvent&) {
       const VelocityCommand cmd = move_->update(now, odom_pose_, ir_);
       if (move_->finished()) {
         const PolarMoveStatus st = move_->status();
+        if (st == PolarMoveStatus::kTimedOut) {  // for the diagnosis of a slow move (issue 11)
+          ROS_WARN("homing: move timed out after its %.1f s (sim) with %.3f m to go; odometry pose (%.3f, %.3f, %.3f)",
+                   move_->timeout_s(), move_->remaining_m(), odom_pose_.x, odom_pose_.y, odom_pose_.theta);
+        }
         finishMove(st == PolarMoveStatus::kDone, st == PolarMoveStatus::kBlocked,
                    st == PolarMoveStatus::kDone      ? "done"
                    : st == PolarMoveStatus::kBlocked ? "stopped early: obstacle ahead"

@@ -175,8 +175,10 @@ class ExplorationTest(unittest.TestCase):
                       "%d nodes in the feedback" % self.pause_after_nodes)
         # 2. Cancel = pause: the goal ends preempted with reason paused, the robot stops, no node is added.
         self.client.cancel_goal()
+        # The state comes with the status topic, the result with its own: wait for both.
         self.wait_sim(lambda: self.client.get_state() not in (GoalStatus.ACTIVE, GoalStatus.PENDING,
-                                                              GoalStatus.PREEMPTING), "the paused result")
+                                                              GoalStatus.PREEMPTING)
+                      and self.client.get_result() is not None, "the paused result")
         self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
         self.assertEqual(self.client.get_result().end_reason, "paused")
         paused_nodes = len(self.get_graph().graph.nodes)
@@ -197,8 +199,8 @@ class ExplorationTest(unittest.TestCase):
             self.wait_sim(lambda: self.feedback and self.feedback[-1].nodes >= paused_nodes + 3,
                           "%d nodes in the feedback" % (paused_nodes + 3))
             self.kill_and_wait_for_respawn()
-        self.wait_sim(lambda: self.client.get_state() not in (GoalStatus.ACTIVE, GoalStatus.PENDING),
-                      "the explore result")
+        self.wait_sim(lambda: self.client.get_state() not in (GoalStatus.ACTIVE, GoalStatus.PENDING)
+                      and self.client.get_result() is not None, "the explore result")
         result = self.client.get_result()
         rospy.loginfo("exploration_checker: result %s: %d nodes, %d edges, %d loop closures", result.end_reason,
                       result.nodes, result.edges, result.loop_closures)
