@@ -73,14 +73,8 @@ GraphMapper seededMapper() {
     m.addPoseRelation({i, j, between(poses[i], poses[j]), 1e-3 * Eigen::Matrix3d::Identity()});
     m.addHeading({i, j, wrapAngle(poses[j].theta - poses[i].theta), 1e-3});
   }
-  TripletMeasurement t;
-  t.i = 0;
-  t.j = 1;
-  t.k = 2;
-  t.x_j = between(poses[0], poses[1]).position();
-  t.x_k = between(poses[0], poses[2]).position();
-  t.covariance = 1e-3 * Eigen::Matrix4d::Identity();
-  m.addTriplet(t);
+  m.addTriplet({0, 1, 2, between(poses[0], poses[1]).position(), between(poses[0], poses[2]).position(),
+                1e-3 * Eigen::Matrix4d::Identity()});
   return m;
 }
 
@@ -177,13 +171,7 @@ TEST(RequestFuzz, AddRelationTriplet) {
   const GraphMapper base = seededMapper();
   Rng rng(3);
   for (int round = 0; round < kRounds; ++round) {
-    TripletMeasurement t;
-    t.i = 1;
-    t.j = 2;
-    t.k = 3;
-    t.x_j = {0.3, 0.0};
-    t.x_k = {0.3, 0.3};
-    t.covariance = 1e-3 * Eigen::Matrix4d::Identity();
+    TripletMeasurement t{1, 2, 3, {0.3, 0.0}, {0.3, 0.3}, 1e-3 * Eigen::Matrix4d::Identity()};
     switch (rng.below(3)) {
       case 0: t.x_j.x() = mutate(0.3, &rng); t.x_k.y() = mutate(0.3, &rng); break;
       case 1: t.covariance(rng.below(4), rng.below(4)) = mutate(1e-3, &rng); break;

@@ -46,13 +46,7 @@ void feed(GraphMapper* m, MapperJournal* j) {
     m->addHeading(h);
     j->addHeading(h);
   }
-  TripletMeasurement t;
-  t.i = 0;
-  t.j = 1;
-  t.k = 2;
-  t.x_j = {0.3, 0.01};
-  t.x_k = {0.31, 0.3};
-  t.covariance = 1e-3 * Eigen::Matrix4d::Identity();
+  const TripletMeasurement t{0, 1, 2, {0.3, 0.01}, {0.31, 0.3}, 1e-3 * Eigen::Matrix4d::Identity()};
   m->addTriplet(t);
   j->addTriplet(t);
   m->markEdge(1, 3, EdgeKind::kNonTraversable);
