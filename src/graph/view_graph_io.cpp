@@ -24,6 +24,7 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
 
 namespace vgn {
 
@@ -36,6 +37,8 @@ std::string formatDoubleExact(double value) {
 }
 
 namespace {
+
+constexpr std::size_t kMessageBytes = 400;  // a message quotes at most this much of a damaged file
 
 // ---------------------------------------------------------------------------------------------------
 // Writing: appends to one string (std::ostringstream took ~0.3 s for a 10 000-node graph).
@@ -113,7 +116,7 @@ class Reader {
   explicit Reader(std::string source) : source_(std::move(source)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw ConfigError(source_ + ": " + key + ": " + what);
+    throw ConfigError(escapedForMessage(source_ + ": " + key + ": " + what, kMessageBytes));
   }
 
   static std::string describe(const YAML::Node& n) {
@@ -315,8 +318,9 @@ ViewGraph viewGraphFromString(const std::string& text, const std::string& source
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ": line " + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg +
-                      " (damaged or truncated file?)");
+    throw ConfigError(escapedForMessage(source + ": line " + std::to_string(e.mark.line + 1) +
+                                            ": YAML syntax error: " + e.msg + " (damaged or truncated file?)",
+                                        kMessageBytes));
   }
   if (!root.IsMap()) {
     throw ConfigError(source + ": not a view graph file (expected a mapping with 'format: " +

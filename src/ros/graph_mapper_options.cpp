@@ -9,7 +9,8 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   const YamlReader r(node, source);
   r.rejectUnknownKeys(withNodeKeys({"map_frame", "odom_frame", "tf_rate_hz", "tf_future_s", "move_threshold_m",
                                     "total_move_threshold_m", "max_node_updates", "max_iterations",
-                                    "node_marker_size_m", "graph_file"}));
+                                    "node_marker_size_m", "graph_file", "snapshot_pixels", "journal",
+                                    "autoload"}));
   GraphMapperNodeOptions o;
   o.map_frame = r.optionalString("map_frame", o.map_frame);
   o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
@@ -21,6 +22,9 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   o.max_iterations = r.positiveInt("max_iterations", o.max_iterations);
   o.node_marker_size_m = r.positiveDouble("node_marker_size_m", o.node_marker_size_m);
   o.graph_file = r.optionalString("graph_file", o.graph_file);
+  o.journal = r.optionalString("journal", o.journal);
+  o.autoload = r.optionalBool("autoload", o.autoload);
+  o.snapshot_pixels = r.positiveInt("snapshot_pixels", o.snapshot_pixels);
   return o;
 }
 
