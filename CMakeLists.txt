@@ -94,7 +94,8 @@ vgn_add_layer(graph
   PRIVATE_LIBS Ceres::ceres)
 vgn_add_layer(exploration
   SOURCES
-    src/exploration/exploration_options.cpp src/exploration/exploration_planner.cpp src/exploration/open_angle.cpp
+    src/exploration/exploration_options.cpp src/exploration/exploration_planner.cpp
+    src/exploration/exploration_route_following.cpp src/exploration/open_angle.cpp
     src/exploration/route_follower.cpp src/exploration/route_planner.cpp
   DEPENDS core robot vision motion graph)
 vgn_add_layer(sim

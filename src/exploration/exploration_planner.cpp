@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <map>
-#include <queue>
+
+#include "planner_detail.h"
 
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/validation.h"
@@ -19,21 +19,13 @@ namespace {
 
 constexpr int kMaxMapperWaits = 120;           // consecutive kWait answers before giving up
 constexpr double kDuplicateDeadEndRad = degToRad(10.0);
-constexpr double kCovarianceFloor = 1e-8;      // keeps the covariance of a very short leg positive-definite
-
-double angularDistance(double a, double b) { return std::abs(wrapAngle(a - b)); }
-
-// Whether `direction` keeps at least `gap` from every bearing.
-bool directionOpen(const std::vector<double>& bearings, double direction, double gap) {
-  for (double b : bearings) {
-    if (angularDistance(b, direction) < gap) return false;
-  }
-  return true;
-}
-
-std::string nodeName(NodeId id) { return "node " + std::to_string(id); }
 
 }  // namespace
+
+using planner_detail::angularDistance;
+using planner_detail::directionOpen;
+using planner_detail::kCovarianceFloor;
+using planner_detail::nodeName;
 
 const char* toString(ExplorationStep step) {
   switch (step) {
@@ -300,260 +292,6 @@ ExplorationRequest ExplorationPlanner::homeTo(NodeId node, ExplorationStep step,
   r.step = step;
   r.description = description;
   return issue(r);
-}
-
-ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
-  if (localize_attempts_ >= options_.max_localize_attempts) return finish("lost");
-  if (localize_attempts_ == 0 && leg_start_ >= 0 && failed_targets_.count(leg_start_) == 0 &&
-      mapper_->graph().hasNode(leg_start_)) {
-    // First back to the node the robot last stood at: the way there is the one it has just driven.
-    ++localize_attempts_;
-    ++status_.relocalizations;
-    return homeTo(leg_start_, ExplorationStep::kRelocalize, "relocalize: back to " + nodeName(leg_start_));
-  }
-  const Pose2 pose = mapPose();
-  const Eigen::Matrix3d covariance = legCovarianceInMap() + kCovarianceFloor * Eigen::Matrix3d::Identity();
-  const double radius = options_.focus_base_radius_m * std::pow(2.0, localize_attempts_);
-  ++localize_attempts_;
-  ++status_.relocalizations;
-  std::vector<LocalizeCandidate> candidates;
-  try {
-    candidates = mapper_->localize(view, pose, covariance, options_.focus_mahalanobis2, radius);
-  } catch (const InvalidArgument& e) {
-    noteError(e);
-  }
-  // Nothing new in the region: the failed targets may be tried again from where the robot is now.
-  bool untried = false;
-  for (const LocalizeCandidate& c : candidates) untried = untried || failed_targets_.count(c.node) == 0;
-  if (!untried) failed_targets_.clear();
-  for (const LocalizeCandidate& c : candidates) {
-    if (c.similarity < options_.localize_similarity) break;  // sorted, best first
-    if (failed_targets_.count(c.node) != 0) continue;  // not the node a trial just failed to reach
-    return homeTo(c.node, ExplorationStep::kRelocalize,
-                  "relocalize: home to " + nodeName(c.node) + " (d_corr " + formatNumber(c.similarity) + ")");
-  }
-  // No view is similar enough: the nearest node by the estimate, with its metric vector.
-  NodeId nearest = -1;
-  double best = std::numeric_limits<double>::infinity();
-  for (const LocalizeCandidate& c : candidates) {
-    const double d = (mapper_->graph().node(c.node).pose.position() - pose.position()).norm();
-    if (failed_targets_.count(c.node) == 0 && d < best) {
-      best = d;
-      nearest = c.node;
-    }
-  }
-  if (nearest < 0) return relocalize(view);  // an empty region: the next attempt widens it
-  return homeTo(nearest, ExplorationStep::kRelocalize,
-                "relocalize: home to the nearest " + nodeName(nearest) + " (" + formatNumber(std::round(100 * best)) +
-                    " cm by the estimate)");
-}
-
-void ExplorationPlanner::optimizeIfDue() {
-  const int n = mapper_->graph().nodeCount();
-  if (options_.optimize_every_nodes <= 0 || n == 0 || n % options_.optimize_every_nodes != 0) return;
-  try {
-    mapper_->optimize(options_.optimize_method);
-  } catch (const InvalidArgument& e) {
-    noteError(e);
-  }
-}
-
-std::vector<NodeId> ExplorationPlanner::reachable(NodeId from, int max_hops) const {
-  const ViewGraph& g = mapper_->graph();
-  std::vector<int> hops(static_cast<std::size_t>(g.nodeCount()), -1);
-  std::vector<NodeId> out{from};
-  hops[static_cast<std::size_t>(from)] = 0;
-  for (std::size_t q = 0; q < out.size(); ++q) {
-    const NodeId u = out[q];
-    if (max_hops >= 0 && hops[static_cast<std::size_t>(u)] >= max_hops) continue;
-    for (NodeId v : g.traversableNeighbours(u)) {
-      if (hops[static_cast<std::size_t>(v)] >= 0) continue;
-      hops[static_cast<std::size_t>(v)] = hops[static_cast<std::size_t>(u)] + 1;
-      out.push_back(v);
-    }
-  }
-  return out;
-}
-
-std::vector<NodeId> ExplorationPlanner::planRoute(NodeId from, NodeId to) {
-  const ViewGraph& g = mapper_->graph();
-  const std::size_t n = static_cast<std::size_t>(g.nodeCount());
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
-  std::vector<NodeId> parent(n, -1);
-  using Item = std::pair<double, NodeId>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  cost[static_cast<std::size_t>(from)] = 0.0;
-  queue.push({0.0, from});
-  while (!queue.empty()) {
-    const auto [c, u] = queue.top();
-    queue.pop();
-    if (c > cost[static_cast<std::size_t>(u)]) continue;
-    if (u == to) break;
-    for (NodeId v : g.traversableNeighbours(u)) {
-      // §4: the number of measurements on an edge is its weight, so routes spread the measurements.
-      const double w = std::max(1, mapper_->measurementsOn(u, v));
-      if (c + w < cost[static_cast<std::size_t>(v)]) {
-        cost[static_cast<std::size_t>(v)] = c + w;
-        parent[static_cast<std::size_t>(v)] = u;
-        queue.push({c + w, v});
-      }
-    }
-  }
-  if (!std::isfinite(cost[static_cast<std::size_t>(to)])) return {};
-  std::vector<NodeId> route;
-  for (NodeId v = to; v != -1; v = parent[static_cast<std::size_t>(v)]) route.push_back(v);
-  std::reverse(route.begin(), route.end());
-  return route;
-}
-
-ExplorationRequest ExplorationPlanner::routeHop() {
-  const NodeId from = route_[0];
-  const NodeId to = route_[1];
-  return homeTo(to, ExplorationStep::kFollow,
-                "follow " + nodeName(from) + " -> " + nodeName(to) + " (" + toString(route_step_) + " at " +
-                    nodeName(route_.back()) + ")");
-}
-
-ExplorationRequest ExplorationPlanner::followRouteTo(NodeId target, ExplorationStep step, NodeId other) {
-  route_ = planRoute(status_.current_node, target);
-  route_step_ = step;
-  route_other_ = other;
-  if (route_.empty()) return {};  // unreachable: the caller draws again
-  if (route_.size() == 1) {
-    route_.clear();
-    return stepAtTarget(target);
-  }
-  return routeHop();
-}
-
-ExplorationRequest ExplorationPlanner::stepAtTarget(NodeId node) {
-  const ViewGraph& g = mapper_->graph();
-  switch (route_step_) {
-    case ExplorationStep::kCloseLoop:
-    case ExplorationStep::kVerify:
-      if (route_other_ >= 0) {
-        return homeTo(route_other_, route_step_,
-                      std::string(toString(route_step_)) + ": " + nodeName(node) + " -> " + nodeName(route_other_));
-      }
-      if (!g.node(node).dead_end_bearings_rad.empty()) {
-        return extendFrom(node, g.node(node).dead_end_bearings_rad.front(), ExplorationStep::kVerify);
-      }
-      break;
-    case ExplorationStep::kRefine:
-      return extendFrom(node, openAngle(node, false).bisector_rad, route_step_);
-    case ExplorationStep::kExtend:
-      return extendFrom(node, openAngle(node, true).bisector_rad, route_step_);
-    default:
-      break;
-  }
-  return drawStep();
-}
-
-ExplorationRequest ExplorationPlanner::drawStep() {
-  const NodeId n = status_.current_node;
-  const ViewGraph& g = mapper_->graph();
-  // The end of exploration: no extendable node is left in reach.
-  const std::vector<NodeId> component = reachable(n, -1);
-  NodeId nearest_extendable = -1;
-  for (NodeId v : component) {  // breadth-first order: the first is the nearest in hops
-    if (extendable(v)) {
-      nearest_extendable = v;
-      break;
-    }
-  }
-  if (nearest_extendable < 0) {
-    // None over traversable edges: the nearest extendable node anywhere, straight by its metric vector.
-    NodeId nearest = -1;
-    double best = std::numeric_limits<double>::infinity();
-    const Eigen::Vector2d here = g.node(n).pose.position();
-    for (const ViewNode& v : g.nodes()) {
-      const double d = (v.pose.position() - here).norm();
-      const ViewEdge* e = g.findEdge(n, v.id);
-      if (v.id != n && d < best && failed_targets_.count(v.id) == 0 && direct_failures_[v.id] < 2 &&
-          (e == nullptr || e->kind == EdgeKind::kTraversable) && extendable(v.id)) {
-        best = d;
-        nearest = v.id;
-      }
-    }
-    if (nearest < 0) return finish("explored");
-    ++direct_failures_[nearest];  // counted as tried until the robot gets there
-    route_ = {n, nearest};
-    route_step_ = ExplorationStep::kExtend;
-    route_other_ = -1;
-    return homeTo(nearest, ExplorationStep::kFollow,
-                  "no route: straight to the nearest extendable " + nodeName(nearest) + " (" +
-                      formatNumber(std::round(100 * best)) + " cm)");
-  }
-
-  for (int attempt = 0; attempt < 8; ++attempt) {
-    const std::vector<NodeId> focus = reachable(n, options_.focus_hops);
-    std::vector<NodeId> extend, refine, verify;
-    std::vector<std::pair<NodeId, NodeId>> loops, non_edges;
-    for (NodeId v : focus) {
-      if (extendable(v)) extend.push_back(v);
-      const OpenAngle open = openAngle(v, false);
-      if (open.gap_rad >= options_.refine_angle_rad && tried_refine_.count(v) == 0) refine.push_back(v);
-      if (!g.node(v).dead_end_bearings_rad.empty() && tried_verify_.count(v) == 0) verify.push_back(v);
-      const std::vector<double> bearings = bearingsOf(v, false);
-      for (const ViewNode& w : g.nodes()) {
-        if (w.id == v) continue;
-        const ViewEdge* e = g.findEdge(v, w.id);
-        const std::pair<NodeId, NodeId> key{std::min(v, w.id), std::max(v, w.id)};
-        if (tried_pairs_.count(key) != 0) continue;
-        if (e != nullptr) {
-          if (e->kind == EdgeKind::kNonTraversable && v < w.id) non_edges.push_back({v, w.id});
-          continue;
-        }
-        const Eigen::Vector2d d = w.pose.position() - g.node(v).pose.position();
-        if (d.norm() > options_.loop_distance_m || d.norm() < 1e-3) continue;
-        if (directionOpen(bearings, std::atan2(d.y(), d.x()), options_.min_leg_gap_rad)) loops.push_back({v, w.id});
-      }
-    }
-    // Extension keeps its share of the steps while any extendable node is in reach: when the focus
-    // region holds none, the nearest one (in hops) supports it. Consolidation (close / verify / refine)
-    // alone would otherwise keep the robot busy in the focus region while the map's frontier waits.
-    if (extend.empty()) extend.push_back(nearest_extendable);
-    const double weights[4] = {loops.empty() ? 0.0 : options_.p_close_loop,
-                               extend.empty() ? 0.0 : options_.p_extend,
-                               (verify.empty() && non_edges.empty()) ? 0.0 : options_.p_verify,
-                               refine.empty() ? 0.0 : options_.p_refine};
-    const double total = weights[0] + weights[1] + weights[2] + weights[3];
-    ExplorationRequest r;
-    if (total <= 0.0) {
-      r = followRouteTo(nearest_extendable, ExplorationStep::kExtend);
-    } else {
-      double u = rng_.uniform(0.0, total);
-      int kind = 0;
-      while (kind < 3 && u >= weights[kind]) u -= weights[kind++];
-      if (weights[kind] <= 0.0) kind = weights[1] > 0.0 ? 1 : 0;  // rounding at the top end
-      if (kind == 0) {
-        const auto pair = loops[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(loops.size()) - 1))];
-        tried_pairs_.insert({std::min(pair.first, pair.second), std::max(pair.first, pair.second)});
-        r = followRouteTo(pair.first, ExplorationStep::kCloseLoop, pair.second);
-      } else if (kind == 1) {
-        r = followRouteTo(extend[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(extend.size()) - 1))],
-                          ExplorationStep::kExtend);
-      } else if (kind == 2) {
-        const int count = static_cast<int>(verify.size() + non_edges.size());
-        const int pick = rng_.uniformInt(0, count - 1);
-        if (pick < static_cast<int>(verify.size())) {
-          const NodeId v = verify[static_cast<std::size_t>(pick)];
-          tried_verify_.insert(v);
-          r = followRouteTo(v, ExplorationStep::kVerify);
-        } else {
-          const auto pair = non_edges[static_cast<std::size_t>(pick) - verify.size()];
-          tried_pairs_.insert(pair);
-          r = followRouteTo(pair.first, ExplorationStep::kVerify, pair.second);
-        }
-      } else {
-        const NodeId v = refine[static_cast<std::size_t>(rng_.uniformInt(0, static_cast<int>(refine.size()) - 1))];
-        tried_refine_.insert(v);
-        r = followRouteTo(v, ExplorationStep::kRefine);
-      }
-    }
-    if (r.type != ExplorationRequest::Type::kFinished || status_.finished) return r;
-  }
-  return finish("explored");
 }
 
 void ExplorationPlanner::onProximity(const std::vector<std::uint16_t>& ir) {
