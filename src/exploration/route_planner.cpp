@@ -171,9 +171,33 @@ RoutePlan planRoute(const ViewGraph& g, NodeId start, NodeId target, const Route
   }
   plan.graph = buildRouteGraph(g, start, target, options, blocked);
   if (plan.graph.nodes.count(target) == 0) {
+    // A target that the skeleton and its shortcuts do not reach (in open space, far from any dead end)
+    // is still reachable over the edges the robot has driven: they join the route graph.
+    std::set<NodePair> linked;
+    for (const RouteLink& l : plan.graph.links) linked.insert(nodePair(l.a, l.b));
+    for (const ViewEdge& e : g.edges()) {
+      const NodePair pair = nodePair(e.a, e.b);
+      if (e.kind != EdgeKind::kTraversable || blocked.count(pair) != 0 || linked.count(pair) != 0) continue;
+      plan.graph.links.push_back({pair.first, pair.second, false, (positionOf(g, e.a) - positionOf(g, e.b)).norm()});
+    }
+    std::map<NodeId, std::vector<NodeId>> adjacency;
+    for (const RouteLink& l : plan.graph.links) {
+      adjacency[l.a].push_back(l.b);
+      adjacency[l.b].push_back(l.a);
+    }
+    std::vector<NodeId> stack(plan.graph.nodes.begin(), plan.graph.nodes.end());
+    while (!stack.empty()) {
+      const NodeId u = stack.back();
+      stack.pop_back();
+      for (NodeId v : adjacency[u]) {
+        if (plan.graph.nodes.insert(v).second) stack.push_back(v);
+      }
+    }
+  }
+  if (plan.graph.nodes.count(target) == 0) {
     plan.reason = "unreachable: node " + std::to_string(target) + " is farther than max_shortcut_distance_m (" +
                   formatNumber(options.max_shortcut_distance_m) + " m) from the route graph grown from node " +
-                  std::to_string(start);
+                  std::to_string(start) + " and not connected to it by learned edges";
     return plan;
   }
   std::map<NodeId, std::vector<std::pair<NodeId, const RouteLink*>>> adj;

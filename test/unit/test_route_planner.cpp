@@ -85,6 +85,30 @@ TEST(Shortcuts, GrowthChainsBeyondTheMaximumDistanceFromTheStart) {
   EXPECT_NEAR(plan.length_m, 2.2, 1e-12);
 }
 
+TEST(Shortcuts, TargetBeyondTheShortcutsIsRoutedOverLearnedEdges) {
+  // Two skeleton clusters 0.8 m apart (beyond the shortcut distance), joined by a learned chain of open-
+  // space nodes without dead ends (6, 7, 8): the skeleton and its shortcuts do not reach cluster 3..5,
+  // the driven edges do.
+  std::vector<Eigen::Vector2d> p;
+  addCluster(&p, 0.0, 0.0);
+  addCluster(&p, 1.2, 0.0);
+  p.push_back({0.4, 0.5});
+  p.push_back({0.8, 0.6});
+  p.push_back({1.2, 0.5});
+  ViewGraph g = graphAt(p);
+  linkCluster(&g, 0);
+  linkCluster(&g, 3);
+  g.setEdge(2, 6, EdgeKind::kTraversable);
+  g.setEdge(6, 7, EdgeKind::kTraversable);
+  g.setEdge(7, 8, EdgeKind::kTraversable);
+  g.setEdge(8, 3, EdgeKind::kTraversable);
+  const RoutePlan plan = planRoute(g, 0, 4, options());
+  ASSERT_TRUE(plan.ok) << plan.reason;
+  EXPECT_EQ(plan.nodes, (std::vector<NodeId>{0, 1, 2, 6, 7, 8, 3, 4}));
+  // A failed (blocked) learned edge cuts that way again.
+  EXPECT_FALSE(planRoute(g, 0, 4, options(), {nodePair(7, 8)}).ok);
+}
+
 TEST(Shortcuts, ClusterFartherThanTheMaximumDistanceIsUnreachableWithTheReason) {
   std::vector<Eigen::Vector2d> p;
   addCluster(&p, 0.0, 0.0);
