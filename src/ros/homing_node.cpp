@@ -245,6 +245,7 @@ void HomingNode::onControl(const ros::TimerEvent&) {
         r.success = s.state == HomingState::kSucceeded;
         r.reason = toString(s.reason);
         r.iterations = s.iterations;
+        r.avoidance_episodes = s.avoidance_episodes;
         r.heading_offset_rad = s.heading_offset_rad;
         r.pose_change = toPose2DMsg(s.pose_change);
         r.pose_change_covariance = toArray9(s.pose_change_covariance);
