@@ -49,15 +49,9 @@ ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
                   "relocalize: home to " + nodeName(c.node) + " (d_corr " + formatNumber(c.similarity) + ")");
   }
   // No view is similar enough: the nearest node by the estimate, with its metric vector.
-  NodeId nearest = -1;
-  double best = std::numeric_limits<double>::infinity();
-  for (const LocalizeCandidate& c : candidates) {
-    const double d = (mapper_->graph().node(c.node).pose.position() - pose.position()).norm();
-    if (failed_targets_.count(c.node) == 0 && d < best) {
-      best = d;
-      nearest = c.node;
-    }
-  }
+  double best = 0.0;
+  const NodeId nearest =
+      planner_detail::nearestCandidate(mapper_->graph(), candidates, pose.position(), failed_targets_, &best);
   if (nearest < 0) return relocalize(view);  // an empty region: the next attempt widens it
   return homeTo(nearest, ExplorationStep::kRelocalize,
                 "relocalize: home to the nearest " + nodeName(nearest) + " (" + formatNumber(std::round(100 * best)) +

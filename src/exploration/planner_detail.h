@@ -1,11 +1,14 @@
-// Helpers shared by the two files of the exploration planner (private to the exploration layer).
+// Helpers shared by the exploration planner and the route follower (private to the exploration layer).
 #pragma once
 
 #include <cmath>
+#include <limits>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "view_graph_nav/core/geometry.h"
+#include "view_graph_nav/graph/graph_mapper.h"
 #include "view_graph_nav/graph/view_graph.h"
 
 namespace vgn {
@@ -24,6 +27,23 @@ inline bool directionOpen(const std::vector<double>& bearings, double direction,
 }
 
 inline std::string nodeName(NodeId id) { return "node " + std::to_string(id); }
+
+// Of the localisation candidates not in `excluded`, the node nearest to `from` by the embedding
+// (−1 when there is none); its distance in *distance_m.
+inline NodeId nearestCandidate(const ViewGraph& graph, const std::vector<LocalizeCandidate>& candidates,
+                               const Eigen::Vector2d& from, const std::set<NodeId>& excluded, double* distance_m) {
+  NodeId nearest = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (const LocalizeCandidate& c : candidates) {
+    const double d = (graph.node(c.node).pose.position() - from).norm();
+    if (excluded.count(c.node) == 0 && d < best) {
+      best = d;
+      nearest = c.node;
+    }
+  }
+  *distance_m = best;
+  return nearest;
+}
 
 }  // namespace planner_detail
 }  // namespace vgn

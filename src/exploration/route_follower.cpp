@@ -6,12 +6,13 @@
 
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/validation.h"
+#include "planner_detail.h"
 
 namespace vgn {
 
-namespace {
+using planner_detail::nodeName;
 
-std::string nodeName(NodeId id) { return "node " + std::to_string(id); }
+namespace {
 
 // The localisation region is a radius around the estimate; the covariance only keeps the Mahalanobis
 // test well defined.
@@ -180,15 +181,9 @@ ExplorationRequest RouteFollower::localize(const Snapshot& view) {
     ++status_.localizations;
     return homeTo(c.node, "relocalize: home to " + nodeName(c.node) + " (d_corr " + formatNumber(c.similarity) + ")");
   }
-  NodeId nearest = -1;
-  double best = std::numeric_limits<double>::infinity();
-  for (const LocalizeCandidate& c : candidates) {
-    const double d = (mapper_->graph().node(c.node).pose.position() - pose.position()).norm();
-    if (failed_localize_.count(c.node) == 0 && d < best) {
-      best = d;
-      nearest = c.node;
-    }
-  }
+  double best = 0.0;
+  const NodeId nearest =
+      planner_detail::nearestCandidate(mapper_->graph(), candidates, pose.position(), failed_localize_, &best);
   if (nearest < 0) return localize(view);  // nothing new in the region: the next attempt widens it
   ++status_.localizations;
   return homeTo(nearest, "relocalize: home to the nearest " + nodeName(nearest));
