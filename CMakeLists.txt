@@ -207,6 +207,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_sim_integration ${VGN_NODES})
   add_rostest(test/integration/malformed_arena.test DEPENDENCIES arena_sim)
   add_rostest(test/integration/mapper.test DEPENDENCIES graph_mapper)
+  add_rostest(test/integration/mapper_fuzz.test DEPENDENCIES graph_mapper)
   add_rostest(test/integration/homing.test DEPENDENCIES arena_sim panorama_renderer odometry homing)
   add_rostest(test/integration/reconstruction.test
     DEPENDENCIES arena_sim panorama_renderer odometry homing graph_mapper reconstruction_driver)

@@ -96,6 +96,10 @@ std::vector<LocalizeCandidate> GraphMapper::localize(const Snapshot& snapshot, c
   const bool use_mahalanobis = mahalanobis2 > 0.0;
   Eigen::Matrix2d information = Eigen::Matrix2d::Zero();
   if (use_mahalanobis) {
+    // The whole matrix is checked (a NaN or an asymmetry in the heading row is a corrupt request, even if
+    // only the position part is used); the position part must be invertible.
+    const std::string full_why = semiDefiniteCovarianceProblem(covariance);
+    if (!full_why.empty()) throw InvalidArgument("covariance: " + full_why);
     std::string why;
     if (!isSymmetricPositiveDefinite(position_covariance, &why)) {
       throw InvalidArgument("covariance (position part): " + why);

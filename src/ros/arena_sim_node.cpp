@@ -92,12 +92,12 @@ bool ArenaSimNode::onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Respo
 
 bool ArenaSimNode::onSetPose(view_graph_nav::SetPose::Request& req, view_graph_nav::SetPose::Response& res) {
   Pose2 pose;
-  if (!fromPose2DMsg(req.pose, &pose)) {
+  std::string why;
+  if (!fromPose2DMsg(req.pose, &pose, &why)) {
     res.success = false;
-    res.message = "pose has a non-finite value";
+    res.message = "pose: " + why;
     return true;
   }
-  std::string why;
   res.success = sim_->setPose(pose, &why);
   res.message = res.success ? "teleported" : why;
   if (res.success) {

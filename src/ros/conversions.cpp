@@ -4,6 +4,7 @@
 #include <string>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
 
 namespace vgn {
 
@@ -39,10 +40,21 @@ bool fromPoseMsg(const geometry_msgs::Pose& msg, Pose2* pose) {
   return true;
 }
 
-bool fromPose2DMsg(const geometry_msgs::Pose2D& msg, Pose2* pose) {
-  if (!std::isfinite(msg.x) || !std::isfinite(msg.y) || !std::isfinite(msg.theta)) return false;
+bool fromPose2DMsg(const geometry_msgs::Pose2D& msg, Pose2* pose, std::string* why) {
+  const std::string problem = poseProblem({msg.x, msg.y, msg.theta});
+  if (!problem.empty()) {
+    if (why != nullptr) *why = problem;
+    return false;
+  }
   *pose = {msg.x, msg.y, wrapAngle(msg.theta)};
   return true;
+}
+
+Pose2 requirePose2DMsg(const geometry_msgs::Pose2D& msg, const std::string& field) {
+  Pose2 pose;
+  std::string why;
+  if (!fromPose2DMsg(msg, &pose, &why)) throw InvalidArgument(field + ": " + why);
+  return pose;
 }
 
 geometry_msgs::Pose2D toPose2DMsg(const Pose2& pose) {

@@ -8,6 +8,7 @@
 #include <visualization_msgs/MarkerArray.h>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/physical_limits.h"
 #include "view_graph_nav/ros/conversions.h"
 
 namespace vgn {
@@ -32,8 +33,8 @@ bool answer(Response& res, const char* service, F f) {
     res.success = true;
   } catch (const std::exception& e) {
     res.success = false;
-    res.message = e.what();
-    ROS_WARN("graph_mapper: %s refused: %s", service, e.what());
+    res.message = escapedForMessage(e.what(), 1000);  // the core escapes what it quotes; this is the last guard
+    ROS_WARN("graph_mapper: %s refused: %s", service, res.message.c_str());
   }
   return true;
 }
@@ -79,8 +80,7 @@ bool GraphMapperNode::onAddNode(view_graph_nav::AddNode::Request& req, view_grap
   std::lock_guard<std::mutex> lock(mutex_);
   res.id = -1;
   answer(res, "add_node", [&] {
-    Pose2 pose;
-    if (!fromPose2DMsg(req.odometry_pose, &pose)) throw InvalidArgument("odometry_pose has a non-finite value");
+    const Pose2 pose = requirePose2DMsg(req.odometry_pose, "odometry_pose");
     const Snapshot snapshot = fromSnapshotMsg(req.snapshot);
     const Eigen::Matrix3d covariance = fromArray9(req.odometry_covariance);
     res.id = mapper_.addNode(snapshot, pose, covariance);
@@ -101,7 +101,7 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
       PoseRelation r;
       r.from = m.from;
       r.to = m.to;
-      if (!fromPose2DMsg(m.delta, &r.delta)) throw InvalidArgument("pose relation: delta has a non-finite value");
+      r.delta = requirePose2DMsg(m.delta, "pose relation: delta");
       r.covariance = fromArray9(m.covariance);
       report = mapper_.addPoseRelation(r);
       journal_.addPoseRelation(r);
@@ -177,8 +177,7 @@ bool GraphMapperNode::onGetGraph(view_graph_nav::GetGraph::Request&, view_graph_
 bool GraphMapperNode::onLocalize(view_graph_nav::Localize::Request& req, view_graph_nav::Localize::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   return answer(res, "localize", [&] {
-    Pose2 pose;
-    if (!fromPose2DMsg(req.pose, &pose)) throw InvalidArgument("pose has a non-finite value");
+    const Pose2 pose = requirePose2DMsg(req.pose, "pose");
     const auto ranked = mapper_.localize(fromSnapshotMsg(req.snapshot), pose, fromArray9(req.covariance),
                                          req.mahalanobis2, req.radius_m);
     for (const auto& c : ranked) {
@@ -227,8 +226,7 @@ bool GraphMapperNode::onRecalibrate(view_graph_nav::Recalibrate::Request& req,
                                     view_graph_nav::Recalibrate::Response& res) {
   std::lock_guard<std::mutex> lock(mutex_);
   return answer(res, "recalibrate", [&] {
-    Pose2 pose;
-    if (!fromPose2DMsg(req.odometry_pose, &pose)) throw InvalidArgument("odometry_pose has a non-finite value");
+    const Pose2 pose = requirePose2DMsg(req.odometry_pose, "odometry_pose");
     mapper_.recalibrate(req.node_id, pose, req.heading_offset_rad);
     journal_.recalibrate(req.node_id, pose, req.heading_offset_rad);
     res.message = "recalibrated at node " + std::to_string(req.node_id);

@@ -42,6 +42,28 @@ TEST(Conversions, NonFiniteOrDegenerateMessagesAreRefused) {
   EXPECT_FALSE(fromPose2DMsg(d, &p));
 }
 
+TEST(Conversions, HugeTurnsAreRefusedNotWrapped) {
+  // Wrapping 1e308 rad gives a number without meaning; the physical range (|θ| <= kMaxAngleRad) refuses it.
+  geometry_msgs::Pose2D d;
+  d.theta = 1e308;
+  Pose2 p{7.0, 7.0, 7.0};
+  std::string why;
+  EXPECT_FALSE(fromPose2DMsg(d, &p, &why));
+  EXPECT_NE(why.find("1e+308"), std::string::npos) << why;
+  EXPECT_EQ(p.x, 7.0);  // untouched
+  d.theta = 0.5 - 4.0 * M_PI;  // a few turns: wrapped
+  ASSERT_TRUE(fromPose2DMsg(d, &p));
+  EXPECT_NEAR(p.theta, 0.5, 1e-12);
+  d.theta = 0.0;
+  d.x = 1e30;
+  try {
+    requirePose2DMsg(d, "odometry_pose");
+    FAIL() << "a 1e30 m coordinate was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("odometry_pose: ", 0), 0u) << e.what();
+  }
+}
+
 TEST(Conversions, CovarianceLayoutIsRowMajorWithUnestimatedAxesLarge) {
   Eigen::Matrix3d c;
   c << 1.0, 0.1, 0.2, 0.1, 2.0, 0.3, 0.2, 0.3, 3.0;

@@ -223,6 +223,21 @@ TEST(RequestFuzz, LocalizeAndRecalibrate) {
   }
 }
 
+TEST(RequestFuzz, LocalizeChecksTheWholeCovarianceItIsGiven) {
+  // Only the position part defines the region, but a NaN or an asymmetry in the heading row is a
+  // corrupt request: refused, naming the covariance. Without a Mahalanobis region it is not read.
+  const GraphMapper base = seededMapper();
+  Eigen::Matrix3d c = 1e-2 * Eigen::Matrix3d::Identity();
+  c(2, 1) = std::numeric_limits<double>::infinity();
+  try {
+    base.localize(view(1), {0.1, 0.2, 0.0}, c, 9.0, 0.2);
+    FAIL() << "an infinite heading-row entry was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("covariance: ", 0), 0u) << e.what();
+  }
+  EXPECT_NO_THROW(base.localize(view(1), {0.1, 0.2, 0.0}, c, 0.0, 0.2));
+}
+
 TEST(RequestFuzz, OptimizeMethodAndLoadPath) {
   const GraphMapper base = seededMapper();
   const std::vector<std::string> methods = {"", "se2", "triplet-batch", "SE2", "se2\x01", std::string(1000, 'x')};

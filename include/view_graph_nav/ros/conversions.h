@@ -31,7 +31,12 @@ geometry_msgs::Transform toTransformMsg(const Pose2& pose);
 // Planar pose of a 3-D pose (yaw from the quaternion). Returns false if the message holds NaN or an
 // un-normalisable quaternion.
 bool fromPoseMsg(const geometry_msgs::Pose& msg, Pose2* pose);
-bool fromPose2DMsg(const geometry_msgs::Pose2D& msg, Pose2* pose);
+// The pose of a Pose2D message, θ wrapped to (-π, π]. False (with the reason in *why) unless the
+// message is within the physical ranges of core/physical_limits.h: wrapping a 1e308 rad heading would
+// give a number without meaning, so it is refused, not wrapped.
+bool fromPose2DMsg(const geometry_msgs::Pose2D& msg, Pose2* pose, std::string* why = nullptr);
+// The same for a request field: throws InvalidArgument("<field>: <reason>").
+Pose2 requirePose2DMsg(const geometry_msgs::Pose2D& msg, const std::string& field);
 geometry_msgs::Pose2D toPose2DMsg(const Pose2& pose);
 
 // Row-major 3×3 arrays of the project's services and actions.
