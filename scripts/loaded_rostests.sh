@@ -44,8 +44,9 @@ for test in "$@"; do
     rostest --text view_graph_nav "$test" > "$log" 2>&1
     rc=$?
     wall=$(( $(date +%s) - start ))
-    # arena_sim's periodic report; rostest --text copies node output into the log.
-    rtf=$(grep -ho "real-time factor [0-9.]* (target" "$log" "$ROS_LOG_DIR"/latest/arena_sim*.log 2>/dev/null |
+    # arena_sim's periodic report, in the node's log of this launch (its run id is in the rostest log).
+    run_id=$(grep -o "setting /run_id to [0-9a-f-]*" "$log" | head -1 | awk '{print $4}')
+    rtf=$(cat "$log" "$ROS_LOG_DIR/$run_id"/arena_sim*.log 2>/dev/null | grep -o "real-time factor [0-9.]* (target" |
           tail -1 | awk '{print $3}')
     timed_out=$(grep -c "timed out" "$log")
     load=$(cut -d' ' -f1 /proc/loadavg)

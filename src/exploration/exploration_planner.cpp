@@ -217,6 +217,16 @@ bool ExplorationPlanner::extendable(NodeId node) {
   return openAngle(node, true).gap_rad >= options_.extendable_angle_rad;
 }
 
+std::vector<ExplorationPlanner::NodeState> ExplorationPlanner::nodeStates() {
+  std::vector<NodeState> out;
+  for (const ViewNode& n : mapper_->graph().nodes()) {
+    out.push_back(extendable(n.id)              ? NodeState::kExtendable
+                  : !n.dead_end_bearings_rad.empty() ? NodeState::kDeadEnd
+                                                     : NodeState::kClosed);
+  }
+  return out;
+}
+
 std::vector<double> ExplorationPlanner::bearingsOf(NodeId node, bool with_nearby) {
   const ViewGraph& g = mapper_->graph();
   std::vector<double> b = nodeBearings(g, node);

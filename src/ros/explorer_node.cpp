@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <nav_msgs/Path.h>
+#include <std_msgs/ColorRGBA.h>
 #include <std_msgs/String.h>
 #include <visualization_msgs/Marker.h>
 
@@ -65,6 +66,7 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
   route_pub_ = nh_.advertise<nav_msgs::Path>("route", 1, /*latch=*/true);
   state_pub_ = private_nh_.advertise<std_msgs::String>("state", 1, /*latch=*/true);
   focus_pub_ = private_nh_.advertise<visualization_msgs::Marker>("focus_region", 1, /*latch=*/true);
+  node_states_pub_ = private_nh_.advertise<visualization_msgs::Marker>("node_states", 1, /*latch=*/true);
   server_ = std::make_unique<actionlib::SimpleActionServer<view_graph_nav::ExploreAction>>(
       nh_, "explore", [this](const view_graph_nav::ExploreGoalConstPtr& goal) { execute(goal); }, false);
   server_->start();
@@ -495,10 +497,40 @@ void ExplorerNode::publishState(bool feedback) {
     focus.color.a = 0.25f;
     focus.action = positions.empty() ? visualization_msgs::Marker::DELETE : visualization_msgs::Marker::ADD;
     focus_pub_.publish(focus);
+    publishNodeStates(graph, route.header);
   } catch (const std::exception& e) {
     ROS_WARN_THROTTLE(5.0, "explorer: no graph for the feedback: %s", e.what());
   }
   if (feedback || server_->isActive()) server_->publishFeedback(f);
+}
+
+void ExplorerNode::publishNodeStates(const ViewGraph& graph, const std_msgs::Header& header) {
+  // One sphere per node, larger than the mapper's node markers and under them: green = extendable,
+  // red = dead end (not extendable, a dead-end edge recorded), grey = closed.
+  visualization_msgs::Marker m;
+  m.header = header;
+  m.ns = "node_states";
+  m.type = visualization_msgs::Marker::SPHERE_LIST;
+  m.pose.orientation.w = 1.0;
+  m.scale.x = m.scale.y = m.scale.z = 0.05;
+  const std::vector<ExplorationPlanner::NodeState> states = planner_.nodeStates();
+  for (std::size_t i = 0; i < states.size() && i < graph.nodes().size(); ++i) {
+    geometry_msgs::Point p;
+    p.x = graph.nodes()[i].pose.x;
+    p.y = graph.nodes()[i].pose.y;
+    p.z = -0.01;
+    std_msgs::ColorRGBA c;
+    c.a = 0.8f;
+    switch (states[i]) {
+      case ExplorationPlanner::NodeState::kExtendable: c.r = 0.1f, c.g = 0.8f, c.b = 0.2f; break;
+      case ExplorationPlanner::NodeState::kDeadEnd: c.r = 0.9f, c.g = 0.2f, c.b = 0.1f; break;
+      case ExplorationPlanner::NodeState::kClosed: c.r = c.g = c.b = 0.55f; break;
+    }
+    m.points.push_back(p);
+    m.colors.push_back(c);
+  }
+  m.action = m.points.empty() ? visualization_msgs::Marker::DELETE : visualization_msgs::Marker::ADD;
+  node_states_pub_.publish(m);
 }
 
 }  // namespace vgn

@@ -175,6 +175,34 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
       << "the dead end closes the old direction";
 }
 
+TEST_F(Planner, NodeStatesTellExtendableNodesFromDeadEnds) {
+  // With extensions left the start node is extendable (its open angle is the full circle). With one
+  // extension per node, issuing it closes the node, and its leg ending at an obstacle makes it a dead end
+  // (what rviz colours it by).
+  {
+    GraphMapper other_graph;
+    InProcessMapper other{&other_graph};
+    ExplorationPlanner p(testOptions(), &other, 1);
+    p.start(0.0, {}, Eigen::Matrix3d::Zero());
+    p.next(0.0, view(0));
+    ASSERT_EQ(p.nodeStates().size(), 1u);
+    EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kExtendable);
+  }
+  ExplorationOptions o = testOptions();
+  o.max_extensions_per_node = 1;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  EXPECT_TRUE(p.nodeStates().empty());
+  p.next(t, view(0));
+  ASSERT_EQ(p.nodeStates().size(), 1u);
+  EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kClosed);
+  driveStraight(&p, &t, {}, 0.10);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  ASSERT_EQ(graph_mapper.graph().node(0).dead_end_bearings_rad.size(), 1u);
+  EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kDeadEnd);
+}
+
 TEST_F(Planner, SimilarViewInTheFocusRegionClosesALoopAndRecalibrates) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);

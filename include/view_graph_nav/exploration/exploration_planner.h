@@ -193,6 +193,12 @@ class ExplorationPlanner {
   Pose2 mapPose();
   // The planned route (node ids, current node first), empty when none.
   const std::vector<NodeId>& route() const { return route_; }
+  // What each node of the graph is to the planner now, in id order (rviz colours nodes by it):
+  // extendable (its largest open angle, with nearby unlinked nodes closing their directions, is at least
+  // extendable_angle_deg and it has extensions left), a dead end (not extendable and at least one
+  // dead-end edge recorded at it), or closed (neither).
+  enum class NodeState { kExtendable, kDeadEnd, kClosed };
+  std::vector<NodeState> nodeStates();
   // Focus region of the running leg (for rviz): centre, covariance (position), radius.
   Eigen::Vector2d focusCentre() { return mapPose().position(); }
   Eigen::Matrix2d focusCovariance() const { return relative_.covariance().topLeftCorner<2, 2>(); }

@@ -27,6 +27,7 @@
 #include <actionlib/server/simple_action_server.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <std_msgs/Header.h>
 
 #include "view_graph_nav/ExploreAction.h"
 #include "view_graph_nav/HomeAction.h"
@@ -84,6 +85,8 @@ class ExplorerNode {
   bool tick(Outcome* why);
 
   void publishState(bool feedback);
+  // ~node_states: the planner's view of every node (extendable / dead end / closed) for rviz.
+  void publishNodeStates(const ViewGraph& graph, const std_msgs::Header& header);
 
   // The navigate action (explorer_navigate.cpp).
   void executeNavigate(const view_graph_nav::NavigateGoalConstPtr& goal);
@@ -104,6 +107,7 @@ class ExplorerNode {
   ros::Publisher route_pub_;
   ros::Publisher state_pub_;
   ros::Publisher focus_pub_;
+  ros::Publisher node_states_pub_;
   actionlib::SimpleActionClient<view_graph_nav::MoveAction> move_;
   actionlib::SimpleActionClient<view_graph_nav::HomeAction> home_;
   std::unique_ptr<actionlib::SimpleActionServer<view_graph_nav::ExploreAction>> server_;
