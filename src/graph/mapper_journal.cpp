@@ -180,6 +180,7 @@ JournalReplay MapperJournal::open(const std::string& path, bool replay, GraphMap
   fd_ = -1;
   path_ = path;
   records_ = 0;
+  last_record_.clear();
   JournalReplay result;
   const std::filesystem::path parent = std::filesystem::path(path).parent_path();
   if (!parent.empty()) makeDirectories(parent.string());
@@ -222,6 +223,7 @@ JournalReplay MapperJournal::open(const std::string& path, bool replay, GraphMap
         throw ConfigError(where + ": replay refused: " + e.what());
       }
       keep += l + "\n";
+      last_record_ = l.substr(0, hash);
       ++result.records;
     }
   }
@@ -249,44 +251,57 @@ void MapperJournal::writeAll(const std::string& text) {
 void MapperJournal::append(const std::string& text) {
   if (fd_ < 0) return;
   writeAll(text + " #" + checksum(text) + "\n");
+  last_record_ = text;
   ++records_;
 }
 
-void MapperJournal::addNode(const Snapshot& snapshot, const Pose2& p, const Eigen::Matrix3d& covariance) {
+std::string MapperJournal::nodeRecord(const Snapshot& snapshot, const Pose2& p, const Eigen::Matrix3d& covariance) {
   std::string s = "N " + std::to_string(snapshot.size());
   for (double v : snapshot.values) s += " " + num(v);
   s += " " + num(p.x) + " " + num(p.y) + " " + num(p.theta);
   putMatrix(&s, covariance);
-  append(s);
+  return s;
 }
 
-void MapperJournal::addPoseRelation(const PoseRelation& r) {
+std::string MapperJournal::poseRelationRecord(const PoseRelation& r) {
   std::string s = "P " + std::to_string(r.from) + " " + std::to_string(r.to) + " " + num(r.delta.x) + " " +
                   num(r.delta.y) + " " + num(r.delta.theta);
   putMatrix(&s, r.covariance);
-  append(s);
+  return s;
 }
 
-void MapperJournal::addTriplet(const TripletMeasurement& t) {
+std::string MapperJournal::tripletRecord(const TripletMeasurement& t) {
   std::string s = "T " + std::to_string(t.i) + " " + std::to_string(t.j) + " " + std::to_string(t.k);
   putMatrix(&s, t.x_j);
   putMatrix(&s, t.x_k);
   putMatrix(&s, t.covariance);
-  append(s);
+  return s;
 }
 
-void MapperJournal::addHeading(const HeadingMeasurement& h) {
-  append("H " + std::to_string(h.from) + " " + std::to_string(h.to) + " " + num(h.delta_rad) + " " +
-         num(h.variance_rad2));
+std::string MapperJournal::headingRecord(const HeadingMeasurement& h) {
+  return "H " + std::to_string(h.from) + " " + std::to_string(h.to) + " " + num(h.delta_rad) + " " +
+         num(h.variance_rad2);
 }
+
+std::string MapperJournal::deadEndRecord(NodeId node, double bearing_rad) {
+  return "D " + std::to_string(node) + " " + num(bearing_rad);
+}
+
+void MapperJournal::addNode(const Snapshot& snapshot, const Pose2& p, const Eigen::Matrix3d& covariance) {
+  append(nodeRecord(snapshot, p, covariance));
+}
+
+void MapperJournal::addPoseRelation(const PoseRelation& r) { append(poseRelationRecord(r)); }
+
+void MapperJournal::addTriplet(const TripletMeasurement& t) { append(tripletRecord(t)); }
+
+void MapperJournal::addHeading(const HeadingMeasurement& h) { append(headingRecord(h)); }
 
 void MapperJournal::markEdge(NodeId a, NodeId b, EdgeKind kind) {
   append("E " + std::to_string(a) + " " + std::to_string(b) + (kind == EdgeKind::kNonTraversable ? " 1" : " 0"));
 }
 
-void MapperJournal::addDeadEnd(NodeId node, double bearing_rad) {
-  append("D " + std::to_string(node) + " " + num(bearing_rad));
-}
+void MapperJournal::addDeadEnd(NodeId node, double bearing_rad) { append(deadEndRecord(node, bearing_rad)); }
 
 void MapperJournal::optimize(const std::string& method) { append("O " + (method.empty() ? "-" : method)); }
 
@@ -309,6 +324,7 @@ void MapperJournal::restartFrom(const GraphMapper& mapper) {
   fd_ = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
   if (fd_ < 0) throwErrno("cannot open the journal", path_);
   records_ = 1;
+  last_record_ = record;
   for (int j = 1; j < k; ++j) {  // older bases are no longer named
     std::error_code ignored;
     std::filesystem::remove(path_ + ".base-" + std::to_string(j) + ".yaml", ignored);

@@ -39,6 +39,10 @@ bool answer(Response& res, const char* service, F f) {
   return true;
 }
 
+// The answer to a call that repeats the last accepted record (see MapperJournal::repeatsLast).
+constexpr const char* kRetryNote =
+    " (the same request as the last one accepted: a retry after a lost answer, not applied again)";
+
 geometry_msgs::Point point(const Eigen::Vector2d& p, double z = 0.0) {
   geometry_msgs::Point q;
   q.x = p.x();
@@ -83,8 +87,14 @@ bool GraphMapperNode::onAddNode(view_graph_nav::AddNode::Request& req, view_grap
     const Pose2 pose = requirePose2DMsg(req.odometry_pose, "odometry_pose");
     const Snapshot snapshot = fromSnapshotMsg(req.snapshot);
     const Eigen::Matrix3d covariance = fromArray9(req.odometry_covariance);
+    const std::string record = MapperJournal::nodeRecord(snapshot, pose, covariance);
+    if (journal_.repeatsLast(record)) {  // the answer to this very call was lost: answer it again
+      res.id = mapper_.graph().nodeCount() - 1;
+      res.message = "node " + std::to_string(res.id) + kRetryNote;
+      return;
+    }
     res.id = mapper_.addNode(snapshot, pose, covariance);
-    journal_.addNode(snapshot, pose, covariance);
+    journal_.append(record);
     res.message = "node " + std::to_string(res.id);
   });
   if (res.success) publishGraph(false);
@@ -96,6 +106,17 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
   std::lock_guard<std::mutex> lock(mutex_);
   answer(res, "add_relation", [&] {
     RelaxationReport report;
+    // Applies a measurement unless it repeats the last record (a retry whose answer was lost).
+    const auto apply = [&](const std::string& record, const auto& add) {
+      if (journal_.repeatsLast(record)) {
+        res.message = std::string("added") + kRetryNote;
+        return false;
+      }
+      report = add();
+      journal_.append(record);
+      return true;
+    };
+    bool applied = true;
     if (req.type == view_graph_nav::AddRelation::Request::POSE_RELATION) {
       const auto& m = req.pose_relation;
       PoseRelation r;
@@ -103,8 +124,7 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
       r.to = m.to;
       r.delta = requirePose2DMsg(m.delta, "pose relation: delta");
       r.covariance = fromArray9(m.covariance);
-      report = mapper_.addPoseRelation(r);
-      journal_.addPoseRelation(r);
+      applied = apply(MapperJournal::poseRelationRecord(r), [&] { return mapper_.addPoseRelation(r); });
     } else if (req.type == view_graph_nav::AddRelation::Request::TRIPLET) {
       const auto& m = req.triplet;
       TripletMeasurement t;
@@ -116,21 +136,20 @@ bool GraphMapperNode::onAddRelation(view_graph_nav::AddRelation::Request& req,
       for (int r = 0; r < 4; ++r) {
         for (int c = 0; c < 4; ++c) t.covariance(r, c) = m.covariance[static_cast<std::size_t>(4 * r + c)];
       }
-      report = mapper_.addTriplet(t);
-      journal_.addTriplet(t);
+      applied = apply(MapperJournal::tripletRecord(t), [&] { return mapper_.addTriplet(t); });
     } else if (req.type == view_graph_nav::AddRelation::Request::HEADING) {
       HeadingMeasurement h;
       h.from = req.heading.from;
       h.to = req.heading.to;
       h.delta_rad = req.heading.delta_rad;
       h.variance_rad2 = req.heading.variance_rad2;
-      report = mapper_.addHeading(h);
-      journal_.addHeading(h);
+      applied = apply(MapperJournal::headingRecord(h), [&] { return mapper_.addHeading(h); });
     } else {
       throw InvalidArgument("unknown relation type " + std::to_string(req.type) +
                             " (expected POSE_RELATION=0, TRIPLET=1 or HEADING=2)");
     }
     res.relaxation_updates = report.node_updates;
+    if (!applied) return;
     char buffer[128];
     std::snprintf(buffer, sizeof(buffer), "added; relaxation: %d node updates, %.2e m moved in %.2f ms%s",
                   report.node_updates, report.total_move_m, 1e3 * report.time_s, report.capped ? " (capped)" : "");
@@ -152,10 +171,16 @@ bool GraphMapperNode::onMarkEdge(view_graph_nav::MarkEdge::Request& req, view_gr
         mapper_.markEdge(req.a, req.b, EdgeKind::kNonTraversable);
         journal_.markEdge(req.a, req.b, EdgeKind::kNonTraversable);
         break;
-      case view_graph_nav::MarkEdge::Request::DEAD_END:
+      case view_graph_nav::MarkEdge::Request::DEAD_END: {
+        const std::string record = MapperJournal::deadEndRecord(req.a, req.bearing_rad);
+        if (journal_.repeatsLast(record)) {  // marking an edge twice is harmless; a dead end would double
+          res.message = std::string("marked") + kRetryNote;
+          return;
+        }
         mapper_.addDeadEnd(req.a, req.bearing_rad);
-        journal_.addDeadEnd(req.a, req.bearing_rad);
+        journal_.append(record);
         break;
+      }
       default:
         throw InvalidArgument("unknown edge kind " + std::to_string(req.kind));
     }

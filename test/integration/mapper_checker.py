@@ -70,8 +70,8 @@ class MapperTest(unittest.TestCase):
     def tearDown(self):
         self.stop_mapper()
 
-    def start_mapper(self):
-        self.proc = subprocess.Popen([self.binary, "__name:=" + NODE_NAME], stdout=subprocess.DEVNULL,
+    def start_mapper(self, args=()):
+        self.proc = subprocess.Popen([self.binary, "__name:=" + NODE_NAME] + list(args), stdout=subprocess.DEVNULL,
                                      stderr=subprocess.DEVNULL)
         rospy.wait_for_service("add_node", timeout=30.0)
         self.add_node = rospy.ServiceProxy("add_node", AddNode)
@@ -83,9 +83,12 @@ class MapperTest(unittest.TestCase):
         self.load_graph = rospy.ServiceProxy("load_graph", GraphFile)
         self.optimize = rospy.ServiceProxy("optimize", Optimize)
 
-    def stop_mapper(self):
+    def stop_mapper(self, kill=False):
         if self.proc is not None:
-            self.proc.terminate()
+            if kill:
+                self.proc.kill()  # SIGKILL: the master keeps the dead registration until the respawn
+            else:
+                self.proc.terminate()
             self.proc.wait(timeout=20.0)
             self.proc = None
             # Wait until the service is gone so the restarted node's registration is the one we talk to.
@@ -272,6 +275,55 @@ class MapperTest(unittest.TestCase):
         res = self.load_graph(path=path)
         self.assertTrue(res.success, res.message)
         self.assertEqual(graph_key(self.get_graph().graph), saved)
+
+
+    def test_retry_after_a_lost_answer_is_not_applied_twice(self):
+        """The mapper synced a record and died before answering; the client calls again, to it or to its
+        respawn: the call is answered as before and not applied a second time."""
+        journal = os.path.join(tempfile.mkdtemp(prefix="vgn_mapper_retry_"), "mapper.journal")
+        args = ["_journal:=" + journal, "_autoload:=true"]
+        self.stop_mapper()
+        self.start_mapper(args)
+        cov = [1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-3]
+        nodes = [AddNodeRequest(snapshot=snapshot(n), odometry_pose=Pose2D(0.3 * n, 0.01 * n, 0.1 * n),
+                                odometry_covariance=cov) for n in range(3)]
+        for n, req in enumerate(nodes):
+            res = self.add_node(req)
+            self.assertTrue(res.success, res.message)
+            self.assertEqual(res.id, n)
+        res = self.add_node(nodes[2])  # the same call again
+        self.assertTrue(res.success, res.message)
+        self.assertEqual(res.id, 2)
+        self.assertIn("retry", res.message)
+        self.assertEqual(len(self.get_graph().graph.nodes), 3)
+        relation = AddRelationRequest(type=AddRelationRequest.POSE_RELATION, pose_relation=PoseRelation(
+            from_=1, to=2, delta=Pose2D(0.3, 0.0, 0.1), covariance=[1e-4, 0, 0, 0, 1e-4, 0, 0, 0, 1e-4]))
+        res = self.add_relation(relation)
+        self.assertTrue(res.success, res.message)
+        before = graph_key(self.get_graph().graph)
+        # kill -9 after the record was synced (the answer is what was lost), respawn with the journal.
+        self.stop_mapper(kill=True)
+        self.start_mapper(args)
+        deadline = time.time() + 30.0
+        while True:  # until the respawned process answers (the dead registration may answer first)
+            try:
+                graph = self.get_graph().graph
+                break
+            except rospy.ServiceException:
+                self.assertLess(time.time(), deadline, "the respawned mapper did not answer")
+                time.sleep(0.1)
+        self.assertEqual(graph_key(graph), before)
+        res = self.add_relation(relation)
+        self.assertTrue(res.success, res.message)
+        self.assertIn("retry", res.message)
+        self.assertEqual(graph_key(self.get_graph().graph), before, "the retried relation was counted twice")
+        relation.pose_relation.delta.x = 0.31  # a new measurement is applied
+        res = self.add_relation(relation)
+        self.assertTrue(res.success, res.message)
+        self.assertNotIn("retry", res.message)
+        edge = [e for e in self.get_graph().graph.edges if {e.a, e.b} == {1, 2}][0]
+        edge_before = [e for e in before[1] if {e[0], e[1]} == {1, 2}][0]
+        self.assertEqual(edge.measurements, edge_before[3] + 1)
 
 
 if __name__ == "__main__":

@@ -112,6 +112,40 @@ TEST(MapperJournal, ATornLastRecordIsDroppedAndCutOff) {
   EXPECT_THROW(j.open(path, true, &m), ConfigError);
 }
 
+TEST(MapperJournal, TheLastRecordIsKnownAfterAReplaySoARetryIsRecognised) {
+  // A client whose answer was lost calls again; the respawned mapper sees the same record text as the
+  // last one replayed. A different measurement, or the same one after another record, is not a retry.
+  const std::string path = tempPath("retry.journal");
+  const HeadingMeasurement h{0, 1, 0.25, 1e-3};
+  const Eigen::Matrix3d c = 1e-4 * Eigen::Matrix3d::Identity();
+  {
+    GraphMapper m;
+    MapperJournal j;
+    j.open(path, false, &m);
+    EXPECT_FALSE(j.repeatsLast(MapperJournal::nodeRecord(view(0), {}, c)));
+    m.addNode(view(0), {}, c);
+    j.append(MapperJournal::nodeRecord(view(0), {}, c));
+    EXPECT_TRUE(j.repeatsLast(MapperJournal::nodeRecord(view(0), {}, c)));
+    EXPECT_FALSE(j.repeatsLast(MapperJournal::nodeRecord(view(0), {1e-9, 0.0, 0.0}, c)));
+    m.addNode(view(1), {0.3, 0.0, 0.0}, c);
+    j.append(MapperJournal::nodeRecord(view(1), {0.3, 0.0, 0.0}, c));
+    m.addHeading(h);
+    j.append(MapperJournal::headingRecord(h));
+  }
+  GraphMapper m;
+  MapperJournal j;
+  j.open(path, true, &m);
+  EXPECT_TRUE(j.repeatsLast(MapperJournal::headingRecord(h)));
+  EXPECT_FALSE(j.repeatsLast(MapperJournal::headingRecord({0, 1, 0.25, 2e-3})));
+  EXPECT_FALSE(j.repeatsLast(MapperJournal::nodeRecord(view(1), {0.3, 0.0, 0.0}, c))) << "not the last record";
+  j.addDeadEnd(1, 0.5);
+  EXPECT_TRUE(j.repeatsLast(MapperJournal::deadEndRecord(1, 0.5)));
+  EXPECT_FALSE(j.repeatsLast(MapperJournal::headingRecord(h)));
+  // Without a journal nothing is a retry (no process restarts with the same state).
+  MapperJournal closed;
+  EXPECT_FALSE(closed.repeatsLast(""));
+}
+
 TEST(MapperJournal, WithoutAutoloadTheJournalStartsAnew) {
   const std::string path = tempPath("fresh.journal");
   GraphMapper live;

@@ -60,13 +60,27 @@ class MapperJournal {
   // After a successful load: the journal restarts from the loaded graph (saved into it as the base).
   void restartFrom(const GraphMapper& mapper);
 
+  // Retries. A client whose call was answered by no one (the mapper died after the record was synced,
+  // before the answer went out) calls again, and the respawned mapper must not apply it twice. The
+  // record texts of the operations that would be applied twice, and whether a record is the same text
+  // as the last one accepted (also after a replay). Two identical consecutive measurements do not
+  // come from a robot (its images and odometry are noisy), so an identical one is taken for a retry.
+  static std::string nodeRecord(const Snapshot& snapshot, const Pose2& odometry_pose, const Eigen::Matrix3d& covariance);
+  static std::string poseRelationRecord(const PoseRelation& r);
+  static std::string tripletRecord(const TripletMeasurement& t);
+  static std::string headingRecord(const HeadingMeasurement& h);
+  static std::string deadEndRecord(NodeId node, double bearing_rad);
+  bool repeatsLast(const std::string& record) const { return fd_ >= 0 && record == last_record_; }
+  // Appends a record made by the functions above (call after the mapper accepted it). Throws IoError.
+  void append(const std::string& record);
+
  private:
-  void append(const std::string& text);
   void writeAll(const std::string& text);
 
   std::string path_;
   int fd_ = -1;
   int records_ = 0;
+  std::string last_record_;  // text of the last record accepted or replayed
 };
 
 }  // namespace vgn
