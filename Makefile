@@ -16,7 +16,7 @@ FULL ?= 0
 # make demo: the exploration of section 4 through the nodes, in the 9 m^2 arena; a node budget keeps it
 # to about 3 minutes on 2 cores (FULL=1: no budget, until the planner ends by itself).
 DEMO_RATE ?= 20
-DEMO_NODES ?= 100
+DEMO_NODES ?= 50
 # Real pose graphs for the graph benchmarks (read by path, never committed).
 POSEGRAPH_DIR ?= $(abspath $(CURDIR)/../shared/data/posegraph)
 

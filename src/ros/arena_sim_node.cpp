@@ -188,8 +188,9 @@ void ArenaSimNode::run() {
 
 void ArenaSimNode::holdForConsumers() {
   const double now = sim_->time_s();
-  if (!pacer_.waitingFor(now).empty()) {
+  if (const std::string waited = pacer_.waitingFor(now); !waited.empty()) {
     ++holds_;
+    ++holds_by_consumer_[waited];
     const ros::WallTime start = ros::WallTime::now();
     while (ros::ok() && !pacer_.waitingFor(now).empty()) {
       if ((ros::WallTime::now() - start).toSec() > options_.consumer_wait_s) {
@@ -208,9 +209,11 @@ void ArenaSimNode::holdForConsumers() {
     const double wall = (ros::WallTime::now() - run_wall_start_).toSec();
     const double sim = now - run_sim_start_s_;
     if (wall > 0.0) {
-      ROS_INFO("arena_sim: sim %.0f s in %.1f s wall: real-time factor %.2f (target %g); clock held %ld times, "
+      std::string by;  // which consumer each hold waited for first
+      for (const auto& [name, count] : holds_by_consumer_) by += (by.empty() ? "" : ", ") + name + " " + std::to_string(count);
+      ROS_INFO("arena_sim: sim %.0f s in %.1f s wall: real-time factor %.2f (target %g); clock held %ld times (%s), "
                "%.1f s wall, for lagging consumers; %ld give-ups", sim, wall, sim / wall, options_.real_time_factor,
-               holds_, held_wall_s_, give_ups_);
+               holds_, by.empty() ? "none" : by.c_str(), held_wall_s_, give_ups_);
     }
     next_report_sim_s_ = now + 60.0;
   }

@@ -2,6 +2,7 @@
 // wheel encoder increments and IR readings, and takes cmd_vel. See the README for its interface.
 #pragma once
 
+#include <map>
 #include <memory>
 
 #include <geometry_msgs/Twist.h>
@@ -54,6 +55,7 @@ class ArenaSimNode {
   ConsumerPacer pacer_;
   double held_wall_s_ = 0.0;       // wall time the clock was held for consumers
   long holds_ = 0;
+  std::map<std::string, long> holds_by_consumer_;  // holds by the consumer waited for (cmd_vel, snapshot, odom)
   long give_ups_ = 0;
   double next_report_sim_s_ = 60.0;  // sim time of the next real-time-factor log line
   ros::WallTime run_wall_start_;
