@@ -37,7 +37,17 @@ cv::Mat drawArenaFigure(const Arena& arena, const std::vector<FigurePolyline>& l
                         const std::vector<FigureMarkers>& markers, const std::string& title, double pixels_per_m) {
   const int w = 2 * kMargin + static_cast<int>(std::lround(arena.width_m * pixels_per_m));
   const int h = 2 * kMargin + static_cast<int>(std::lround(arena.height_m * pixels_per_m));
-  cv::Mat image(h, w + kLegendWidth, CV_8UC3, cv::Scalar(255, 255, 255));
+  // The legend column is as wide as its longest label needs (at least kLegendWidth).
+  int legend_width = kLegendWidth;
+  const auto widen = [&](const std::string& label) {
+    if (label.empty()) return;
+    int baseline = 0;
+    const cv::Size size = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline);
+    legend_width = std::max(legend_width, 10 + 32 + size.width + 10);
+  };
+  for (const FigurePolyline& line : lines) widen(line.label);
+  for (const FigureMarkers& m : markers) widen(m.label);
+  cv::Mat image(h, w + legend_width, CV_8UC3, cv::Scalar(255, 255, 255));
   const Canvas canvas{arena, pixels_per_m, h};
 
   // Floor and a 50 cm grid.

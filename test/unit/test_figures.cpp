@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "view_graph_nav/core/atomic_file.h"
 
@@ -37,6 +38,21 @@ TEST(Figures, ArenaFigureScaleAndContent) {
   const cv::Vec3b mid = image.at<cv::Vec3b>(40 + 25, 40 + 50);
   EXPECT_GT(mid[2], 200);
   EXPECT_LT(mid[0], 80);
+}
+
+TEST(Figures, TheLegendColumnFitsItsLongestLabel) {
+  // A long label (fig10a's "estimated node position (rigidly aligned)") is not cut at the image edge:
+  // the column right of its last glyph stays white.
+  const Arena arena = smallArena();
+  const std::string label(60, 'M');
+  const FigureMarkers m{{{0.0, 0.0}}, cv::Scalar(0, 0, 0), label, 3};
+  const cv::Mat image = drawArenaFigure(arena, {}, {m}, "title", 100.0);
+  int baseline = 0;
+  const int text_width = cv::getTextSize(label, cv::FONT_HERSHEY_SIMPLEX, 0.45, 1, &baseline).width;
+  EXPECT_GE(image.cols, 100 + 2 * 40 + 10 + 32 + text_width);
+  for (int r = 0; r < image.rows; ++r) {
+    EXPECT_EQ(image.at<cv::Vec3b>(r, image.cols - 1), cv::Vec3b(255, 255, 255)) << "row " << r;
+  }
 }
 
 TEST(Figures, PanoramaStripRowsAreSnapshots) {
