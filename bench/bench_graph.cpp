@@ -6,7 +6,8 @@
 //    change j → k) and relaxes from k; every 20 measurements the graph is reset to the optimum
 //    (untimed). Target: ≤ 2 ms per measurement, and the 10 000-node graph at most 2× the 100-node one
 //    (the relaxation only touches the neighbourhood of the new measurement).
-//    The third argument selects the node-by-node sweep (0) or the Ceres window (1, relaxWindow).
+//    The third argument selects the node-by-node sweep (0) or the Ceres window (1, relaxWindow); the
+//    fourth (1) passes the traversal's edges as new, so that each call pays the loop-closure check.
 // 2. PoseGraph/<file>/<method>: the real pose graphs intel.g2o, manhattan.g2o and ring.g2o through
 //    the three methods — the SE(2) baseline (eq. 9), the triplet batch (eqs 10 + 18) and incremental
 //    local relaxation (nodes arriving in id order, each relaxed as it is added) — with χ² in g2o's
@@ -14,7 +15,10 @@
 //    also gives an RMS position error). The triplet batch runs twice: with the first-order variances
 //    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance),
 //    and a third time extended (poseGraphEmbeddingOptions: leg-length terms, measurement variance floor,
-//    heading-first start). Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after
+//    heading-first start). The replays: the node sweep and the window as they are, and with the
+//    loop-closure check (RelaxationOptions::loop_closure_hops, here VGN_LOOP_HOPS or 8) escalating to
+//    the loop's window or to the warm-started batch; counters escalations, us_per_node (mean
+//    relaxation time per arriving node) and max_ms_per_node. Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after
 //    rigid alignment) and time_vs_se2 (its time over the median SE(2) time); with ground truth also
 //    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×.
 //    The data folder is the first argument left after the benchmark flags, else the environment
@@ -81,6 +85,11 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
   long updates = 0, capped = 0, count = 0;
   RelaxationOptions relax;
   relax.method = state.range(2) == 0 ? RelaxationMethod::kNodeSweep : RelaxationMethod::kWindow;
+  // loop = 1: the traversal's two edges are passed as new, so every call pays the loop-closure check
+  // (on a grid they close 4-edge loops: no escalation).
+  const bool loop_check = state.range(3) != 0;
+  if (loop_check) relax.loop_closure_hops = 8;
+  long escalations = 0;
   for (auto _ : state) {
     // Every kReset measurements the graph goes back to the optimum (untimed), so that all sizes see the
     // same measurement density; otherwise the 100-node graph would gain dozens of triplets per node.
@@ -110,24 +119,30 @@ void BM_RelaxNewMeasurement(benchmark::State& state) {
     h.delta_rad = wrapAngle(pk.theta - pj.theta + f.rng.gaussian(std::sqrt(h.variance_rad2)));
     f.graph.addTriplet(m);
     f.graph.addHeading(h);
-    const RelaxationReport r = relaxLocally(&f.graph, k, relax);
+    const RelaxationReport r =
+        loop_check ? relaxLocally(&f.graph, k, relax, {{i, j}, {j, k}}) : relaxLocally(&f.graph, k, relax);
     updates += r.node_updates;
     capped += r.capped ? 1 : 0;
+    escalations += r.escalations;
   }
   state.counters["nodes"] = f.graph.nodeCount();
   state.counters["updates_per_meas"] =
       benchmark::Counter(static_cast<double>(updates), benchmark::Counter::kAvgIterations);
   state.counters["capped_frac"] =
       benchmark::Counter(static_cast<double>(capped), benchmark::Counter::kAvgIterations);
+  state.counters["escalations"] = static_cast<double>(escalations);
 }
 BENCHMARK(BM_RelaxNewMeasurement)
-    ->ArgNames({"rows", "cols", "window"})
-    ->Args({10, 10, 0})
-    ->Args({25, 40, 0})
-    ->Args({100, 100, 0})
-    ->Args({10, 10, 1})
-    ->Args({25, 40, 1})
-    ->Args({100, 100, 1})
+    ->ArgNames({"rows", "cols", "window", "loop"})
+    ->Args({10, 10, 0, 0})
+    ->Args({25, 40, 0, 0})
+    ->Args({100, 100, 0, 0})
+    ->Args({10, 10, 1, 0})
+    ->Args({25, 40, 1, 0})
+    ->Args({100, 100, 1, 0})
+    ->Args({10, 10, 1, 1})
+    ->Args({25, 40, 1, 1})
+    ->Args({100, 100, 1, 1})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(2.0);
 
@@ -205,9 +220,19 @@ std::string& dataDir() {
 
 // Incremental use of eq. 19: node v arrives with every measurement whose nodes are all ≤ v, starts at
 // its predecessor's estimate composed with the odometry relation (v−1 → v) if there is one (else at
-// the file's initial guess), and is relaxed. Returns the summed relaxation time and updates.
+// the file's initial guess), and is relaxed, with the edges its measurements added as the new edges
+// (the loop-closure check). Fills the summed and the largest per-measurement time, the updates, the
+// capped calls and the escalations.
+struct ReplayStats {
+  double time_s = 0.0;
+  double max_time_s = 0.0;
+  long updates = 0;
+  long capped = 0;
+  long escalations = 0;
+};
+
 ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const RelaxationOptions& options,
-                             double* time_s, long* updates, long* capped) {
+                             ReplayStats* stats) {
   const int n = full.nodeCount();
   const std::size_t size = static_cast<std::size_t>(n);
   std::vector<std::vector<int>> relations_at(size), triplets_at(size), headings_at(size);
@@ -224,9 +249,8 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const
     headings_at[static_cast<std::size_t>(std::max(m.from, m.to))].push_back(static_cast<int>(h));
   }
   ViewGraph g;
-  *time_s = 0.0;
-  *updates = 0;
-  *capped = 0;
+  *stats = ReplayStats{};
+  std::vector<std::pair<NodeId, NodeId>> new_edges;
   for (int v = 0; v < n; ++v) {
     Pose2 start = pg.poses[static_cast<std::size_t>(v)];
     for (int r : relations_at[static_cast<std::size_t>(v)]) {
@@ -234,14 +258,19 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const
       if (p.from == v - 1 && p.to == v) start = compose(g.node(v - 1).pose, p.delta);
     }
     g.addNode(Snapshot{}, start);
+    const std::size_t edges_before = g.edges().size();
     const std::size_t sv = static_cast<std::size_t>(v);
     for (int r : relations_at[sv]) g.addPoseRelation(full.poseRelations()[static_cast<std::size_t>(r)]);
     for (int t : triplets_at[sv]) g.addTriplet(full.triplets()[static_cast<std::size_t>(t)]);
     for (int h : headings_at[sv]) g.addHeading(full.headings()[static_cast<std::size_t>(h)]);
-    const RelaxationReport r = relaxLocally(&g, v, options);
-    *time_s += r.time_s;
-    *updates += r.node_updates;
-    *capped += r.capped ? 1 : 0;
+    new_edges.clear();
+    for (std::size_t e = edges_before; e < g.edges().size(); ++e) new_edges.emplace_back(g.edges()[e].a, g.edges()[e].b);
+    const RelaxationReport r = relaxLocally(&g, v, options, new_edges);
+    stats->time_s += r.time_s;
+    stats->max_time_s = std::max(stats->max_time_s, r.time_s);
+    stats->updates += r.node_updates;
+    stats->capped += r.capped ? 1 : 0;
+    stats->escalations += r.escalations;
   }
   return g;
 }
@@ -253,8 +282,17 @@ enum class Method {
   kTripletBatchExtended,
   kRelaxation,
   kRelaxationWindow,
-  kRelaxationThenBatch
+  kRelaxationThenBatch,
+  kRelaxationLoopWindow,  // the window, loop closures escalated to the loop's window
+  kRelaxationLoopBatch,   // the window, loop closures escalated to the warm-started batch
+  kRelaxationSweepLoop    // the node sweep (paper's objective), loop closures to the loop's window
 };
+
+// The loop-closure bound of the replays: VGN_LOOP_HOPS, else 8.
+int loopClosureHops() {
+  const char* env = std::getenv("VGN_LOOP_HOPS");
+  return env != nullptr && *env != '\0' ? std::atoi(env) : 8;
+}
 
 // RMS position error after the best rigid alignment (for ring.g2o, which has a ground-truth file).
 double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& truth) {
@@ -321,7 +359,7 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     ViewGraph g = imported;
     double solve_time = 0.0;
     int iterations = 0;
-    long updates = 0, capped = 0;
+    ReplayStats replay;
     bool converged = true;
     EmbeddingOptions objective_options = options;  // the weights Q_p is reported with
     switch (method) {
@@ -350,15 +388,27 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
       }
       case Method::kRelaxation:
       case Method::kRelaxationWindow:
-      case Method::kRelaxationThenBatch: {
+      case Method::kRelaxationThenBatch:
+      case Method::kRelaxationLoopWindow:
+      case Method::kRelaxationLoopBatch:
+      case Method::kRelaxationSweepLoop: {
         RelaxationOptions relax;
-        if (method == Method::kRelaxationWindow) {
+        if (method == Method::kRelaxationWindow || method == Method::kRelaxationLoopWindow ||
+            method == Method::kRelaxationLoopBatch) {
           relax.method = RelaxationMethod::kWindow;
           relax.embedding = poseGraphEmbeddingOptions();
           relax.embedding.initialise_from_headings = false;  // incremental: no batch start
           objective_options = relax.embedding;
         }
-        g = relaxIncrementally(imported, pg, relax, &solve_time, &updates, &capped);
+        if (method == Method::kRelaxationLoopWindow || method == Method::kRelaxationLoopBatch ||
+            method == Method::kRelaxationSweepLoop) {
+          relax.loop_closure_hops = loopClosureHops();
+          if (const char* it = std::getenv("VGN_LOOP_ITERS")) relax.loop_max_iterations = std::atoi(it);
+          relax.loop_closure_action =
+              method == Method::kRelaxationLoopBatch ? LoopClosureAction::kBatch : LoopClosureAction::kLoopWindow;
+        }
+        g = relaxIncrementally(imported, pg, relax, &replay);
+        solve_time = replay.time_s;
         if (method == Method::kRelaxationThenBatch) {
           const SolveReport r = solveTripletBatch(&g, options);
           solve_time += r.time_s;
@@ -383,10 +433,12 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     if (!truth.poses.empty()) {
       state.counters["rms_ratio_se2"] = alignedRms(poses, truth.poses) / alignedRms(ref.poses, truth.poses);
     }
-    if (updates > 0) {
-      state.counters["node_updates"] = static_cast<double>(updates);
-      state.counters["capped_calls"] = static_cast<double>(capped);
-      state.counters["us_per_node"] = 1e6 * solve_time / g.nodeCount();
+    if (replay.updates > 0) {
+      state.counters["node_updates"] = static_cast<double>(replay.updates);
+      state.counters["capped_calls"] = static_cast<double>(replay.capped);
+      state.counters["escalations"] = static_cast<double>(replay.escalations);
+      state.counters["us_per_node"] = 1e6 * replay.time_s / g.nodeCount();
+      state.counters["max_ms_per_node"] = 1e3 * replay.max_time_s;
     }
   }
   state.counters["nodes"] = imported.nodeCount();
@@ -401,7 +453,10 @@ void registerPoseGraphBenchmarks() {
       {"triplet_batch_extended", Method::kTripletBatchExtended},
       {"relaxation", Method::kRelaxation},
       {"relaxation_window", Method::kRelaxationWindow},
-      {"relaxation+triplet_batch", Method::kRelaxationThenBatch}};
+      {"relaxation+triplet_batch", Method::kRelaxationThenBatch},
+      {"relaxation_window_loop", Method::kRelaxationLoopWindow},
+      {"relaxation_window_loop_batch", Method::kRelaxationLoopBatch},
+      {"relaxation_loop", Method::kRelaxationSweepLoop}};
   const std::pair<const char*, const char*> files[] = {
       {"intel.g2o", ""}, {"manhattan.g2o", ""}, {"ring.g2o", "ring_ground_truth.g2o"}};
   for (const auto& [file, truth_file] : files) {

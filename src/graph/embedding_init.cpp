@@ -7,6 +7,7 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <string>
 
 #include <Eigen/LU>
 #include <Eigen/Sparse>
@@ -181,29 +182,24 @@ HeadingInitReport initialHeadings(const ViewGraph& graph, const EmbeddingOptions
   return report;
 }
 
-void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, std::vector<Eigen::Vector2d>* x) {
+namespace {
+
+// The linear position problem over the relations `relations` with unknowns index[v] >= 0 (count
+// unknowns); the other nodes are anchors at their x.
+void solvePositions(const ViewGraph& graph, const std::vector<double>& phi, const std::vector<int>& relations,
+                    const std::vector<int>& index, int unknowns, std::vector<Eigen::Vector2d>* x) {
   const int n = graph.nodeCount();
-  if (x == nullptr || static_cast<int>(x->size()) != n || static_cast<int>(phi.size()) != n) {
-    throw InvalidArgument("initialPositions: phi and x must hold one entry per node");
-  }
   const std::vector<PoseRelation>& rs = graph.poseRelations();
-  if (rs.empty()) return;
-  std::vector<std::pair<int, int>> pairs;
-  pairs.reserve(rs.size());
-  for (const PoseRelation& r : rs) pairs.emplace_back(r.from, r.to);
-  const std::vector<int> root = componentRoots(n, pairs);
-  int unknowns = 0;
-  const std::vector<int> index = unknownIndex(root, &unknowns);
-  if (unknowns == 0) return;
   Triplets h;
-  h.reserve(16 * rs.size());
+  h.reserve(16 * relations.size());
   Eigen::VectorXd g = Eigen::VectorXd::Zero(2 * unknowns);
   auto add = [&h](int row, int col, const Eigen::Matrix2d& m) {
     for (int r = 0; r < 2; ++r) {
       for (int c = 0; c < 2; ++c) h.emplace_back(2 * row + r, 2 * col + c, m(r, c));
     }
   };
-  for (const PoseRelation& r : rs) {
+  for (int ri : relations) {
+    const PoseRelation& r = rs[static_cast<std::size_t>(ri)];
     const Eigen::Matrix2d rot = rotation(phi[static_cast<std::size_t>(r.from)]);
     const Eigen::Vector2d z = rot * r.delta.position();  // x_to − x_from = z
     const Eigen::Matrix2d sigma = rot * r.covariance.topLeftCorner<2, 2>() * rot.transpose();
@@ -230,6 +226,47 @@ void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, st
     const int i = index[static_cast<std::size_t>(v)];
     if (i >= 0) (*x)[static_cast<std::size_t>(v)] = s.segment<2>(2 * i);
   }
+}
+
+}  // namespace
+
+void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, std::vector<Eigen::Vector2d>* x) {
+  const int n = graph.nodeCount();
+  if (x == nullptr || static_cast<int>(x->size()) != n || static_cast<int>(phi.size()) != n) {
+    throw InvalidArgument("initialPositions: phi and x must hold one entry per node");
+  }
+  const std::vector<PoseRelation>& rs = graph.poseRelations();
+  if (rs.empty()) return;
+  std::vector<std::pair<int, int>> pairs;
+  pairs.reserve(rs.size());
+  for (const PoseRelation& r : rs) pairs.emplace_back(r.from, r.to);
+  const std::vector<int> root = componentRoots(n, pairs);
+  int unknowns = 0;
+  const std::vector<int> index = unknownIndex(root, &unknowns);
+  if (unknowns == 0) return;
+  std::vector<int> all(rs.size());
+  std::iota(all.begin(), all.end(), 0);
+  solvePositions(graph, phi, all, index, unknowns, x);
+}
+
+void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, const std::vector<NodeId>& free_nodes,
+                      std::vector<Eigen::Vector2d>* x) {
+  const int n = graph.nodeCount();
+  if (x == nullptr || static_cast<int>(x->size()) != n || static_cast<int>(phi.size()) != n) {
+    throw InvalidArgument("initialPositions: phi and x must hold one entry per node");
+  }
+  std::vector<int> index(static_cast<std::size_t>(n), -1), relations;
+  int unknowns = 0;
+  for (NodeId v : free_nodes) {
+    if (!graph.hasNode(v)) throw InvalidArgument("initialPositions: unknown free node " + std::to_string(v));
+    if (index[static_cast<std::size_t>(v)] >= 0 || graph.poseRelationsOf(v).empty()) continue;
+    index[static_cast<std::size_t>(v)] = unknowns++;
+    for (int r : graph.poseRelationsOf(v)) relations.push_back(r);
+  }
+  if (unknowns == 0) return;
+  std::sort(relations.begin(), relations.end());
+  relations.erase(std::unique(relations.begin(), relations.end()), relations.end());
+  solvePositions(graph, phi, relations, index, unknowns, x);
 }
 
 HeadingInitReport initialiseFromHeadings(ViewGraph* graph, const EmbeddingOptions& options) {

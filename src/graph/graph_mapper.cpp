@@ -47,12 +47,16 @@ NodeId GraphMapper::addNode(const Snapshot& snapshot, const Pose2& odometry_pose
   return id;
 }
 
-RelaxationReport GraphMapper::relaxFrom(const std::vector<NodeId>& nodes) {
+RelaxationReport GraphMapper::relaxFrom(const std::vector<NodeId>& nodes,
+                                        const std::vector<std::pair<NodeId, NodeId>>& new_edges) {
   RelaxationReport total;
   std::set<NodeId> done;
   for (NodeId v : nodes) {
     if (!done.insert(v).second) continue;
-    const RelaxationReport r = relaxLocally(&graph_, v, options_.relaxation);
+    // The loop-closure check once, with the first node.
+    const RelaxationReport r = relaxLocally(&graph_, v, options_.relaxation,
+                                            done.size() == 1 ? new_edges : std::vector<std::pair<NodeId, NodeId>>{});
+    total.escalations += r.escalations;
     total.node_updates += r.node_updates;
     total.total_move_m += r.total_move_m;
     total.time_s += r.time_s;
@@ -61,19 +65,34 @@ RelaxationReport GraphMapper::relaxFrom(const std::vector<NodeId>& nodes) {
   return total;
 }
 
+std::vector<std::pair<NodeId, NodeId>> GraphMapper::missingEdges(const std::vector<std::pair<NodeId, NodeId>>& pairs) const {
+  std::vector<std::pair<NodeId, NodeId>> missing;
+  for (const auto& [a, b] : pairs) {
+    const bool listed = std::find_if(missing.begin(), missing.end(), [a = a, b = b](const auto& e) {
+                          return (e.first == a && e.second == b) || (e.first == b && e.second == a);
+                        }) != missing.end();
+    if (a != b && !listed && graph_.hasNode(a) && graph_.hasNode(b) && graph_.findEdge(a, b) == nullptr) {
+      missing.emplace_back(a, b);
+    }
+  }
+  return missing;
+}
+
 RelaxationReport GraphMapper::addPoseRelation(const PoseRelation& relation) {
+  const auto new_edges = missingEdges({{relation.from, relation.to}});
   graph_.addPoseRelation(relation);
-  return relaxFrom({relation.to, relation.from});
+  return relaxFrom({relation.to, relation.from}, new_edges);
 }
 
 RelaxationReport GraphMapper::addTriplet(const TripletMeasurement& triplet) {
+  const auto new_edges = missingEdges({{triplet.i, triplet.j}, {triplet.j, triplet.k}});
   graph_.addTriplet(triplet);
-  return relaxFrom({triplet.k, triplet.j, triplet.i});
+  return relaxFrom({triplet.k, triplet.j, triplet.i}, new_edges);
 }
 
 RelaxationReport GraphMapper::addHeading(const HeadingMeasurement& heading) {
   graph_.addHeading(heading);
-  return relaxFrom({heading.to, heading.from});
+  return relaxFrom({heading.to, heading.from}, {});  // a heading adds no edge
 }
 
 void GraphMapper::markEdge(NodeId a, NodeId b, EdgeKind kind) { graph_.setEdge(a, b, kind); }

@@ -18,6 +18,7 @@
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/embedding_costs.h"
+#include "relaxation_detail.h"
 
 namespace vgn {
 namespace {
@@ -171,16 +172,34 @@ NodeMove relaxNode(ViewGraph* graph, NodeId u, const EmbeddingOptions& options,
 
 }  // namespace
 
-RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options) {
+RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options,
+                              const std::vector<std::pair<NodeId, NodeId>>& new_edges) {
   if (graph == nullptr) throw InvalidArgument("relaxLocally: graph is null");
   if (!graph->hasNode(v)) throw InvalidArgument("relaxLocally: unknown node " + std::to_string(v));
   if (options.max_node_updates < 1 || !(options.move_threshold_m >= 0.0) ||
       !(options.heading_threshold_rad >= 0.0) || !(options.total_move_threshold_m >= 0.0)) {
     throw InvalidArgument("relaxLocally: RelaxationOptions need max_node_updates >= 1 and thresholds >= 0");
   }
-  if (options.method == RelaxationMethod::kWindow) return relaxWindow(graph, v, options);
+  if (options.loop_closure_hops < 0 || options.loop_max_iterations < 1) {
+    throw InvalidArgument("relaxLocally: RelaxationOptions need loop_closure_hops >= 0 and loop_max_iterations >= 1");
+  }
   const auto start = std::chrono::steady_clock::now();
   RelaxationReport report;
+  // A loop closure first (the loop or the batch); after the batch nothing local is left to do.
+  if (options.loop_closure_hops > 0 && !new_edges.empty() &&
+      relaxation_detail::escalateLoopClosures(graph, new_edges, options, &report) &&
+      options.loop_closure_action == LoopClosureAction::kBatch) {
+    report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return report;
+  }
+  if (options.method == RelaxationMethod::kWindow) {
+    const RelaxationReport local = relaxWindow(graph, v, options);
+    report.node_updates += local.node_updates;
+    report.total_move_m += local.total_move_m;
+    report.capped = report.capped || local.capped;
+    report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return report;
+  }
   std::vector<LocalTerm> terms;
   std::vector<NodeId> pass{v}, next;
   std::unordered_set<NodeId> queued_next;

@@ -11,15 +11,19 @@
 
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/graph/embedding_costs.h"
+#include "view_graph_nav/graph/embedding_init.h"
 #include "view_graph_nav/graph/relaxation.h"
+#include "relaxation_detail.h"
 
 namespace vgn {
-namespace {
+namespace relaxation_detail {
 
-// Nodes within `hops` edges of v, breadth-first.
-std::vector<NodeId> window(const ViewGraph& graph, NodeId v, int hops) {
-  std::vector<NodeId> nodes{v};
-  std::unordered_map<NodeId, int> depth{{v, 0}};
+std::vector<NodeId> nodesWithinHops(const ViewGraph& graph, const std::vector<NodeId>& sources, int hops) {
+  std::vector<NodeId> nodes;
+  std::unordered_map<NodeId, int> depth;
+  for (NodeId s : sources) {
+    if (depth.emplace(s, 0).second) nodes.push_back(s);
+  }
   for (std::size_t head = 0; head < nodes.size(); ++head) {
     const NodeId u = nodes[head];
     const int d = depth[u];
@@ -31,10 +35,20 @@ std::vector<NodeId> window(const ViewGraph& graph, NodeId v, int hops) {
   return nodes;
 }
 
-ceres::Solver::Options windowSolverOptions(const RelaxationOptions& options) {
+namespace {
+
+// Above this many free nodes the window's normal equations are factored sparsely.
+constexpr std::size_t kDenseLimit = 60;
+
+ceres::Solver::Options windowSolverOptions(std::size_t free_count, int max_iterations) {
   ceres::Solver::Options o;
-  o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  o.max_num_iterations = options.window_max_iterations;
+  if (free_count > kDenseLimit) {
+    o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  } else {
+    o.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  }
+  o.max_num_iterations = max_iterations;
   o.function_tolerance = 1e-10;
   o.gradient_tolerance = 1e-12;
   o.parameter_tolerance = 1e-10;
@@ -43,16 +57,8 @@ ceres::Solver::Options windowSolverOptions(const RelaxationOptions& options) {
   return o;
 }
 
-struct WindowResult {
-  int free_nodes = 0;
-  double move_m = 0.0;
-  double cost_per_block = 0.0;
-  bool capped = false;
-};
-
-WindowResult solveWindow(ViewGraph* graph, NodeId v, int hops, const RelaxationOptions& options);
-
 }  // namespace
+}  // namespace relaxation_detail
 
 RelaxationReport relaxWindow(ViewGraph* graph, NodeId v, const RelaxationOptions& options) {
   if (graph == nullptr) throw InvalidArgument("relaxWindow: graph is null");
@@ -67,7 +73,9 @@ RelaxationReport relaxWindow(ViewGraph* graph, NodeId v, const RelaxationOptions
   RelaxationReport report;
   int hops = options.window_hops;
   for (;;) {
-    const WindowResult r = solveWindow(graph, v, hops, options);
+    const relaxation_detail::WindowResult r = relaxation_detail::solveWindow(
+        graph, relaxation_detail::nodesWithinHops(*graph, {v}, hops), options, options.window_max_iterations,
+        relaxation_detail::WindowOrder::kPositionsFirst);
     report.node_updates += r.free_nodes;
     report.total_move_m += r.move_m;
     report.capped = r.capped;
@@ -82,11 +90,11 @@ RelaxationReport relaxWindow(ViewGraph* graph, NodeId v, const RelaxationOptions
   return report;
 }
 
-namespace {
+namespace relaxation_detail {
 
-WindowResult solveWindow(ViewGraph* graph, NodeId v, int hops, const RelaxationOptions& options) {
+WindowResult solveWindow(ViewGraph* graph, const std::vector<NodeId>& free_nodes, const RelaxationOptions& options,
+                         int max_iterations, WindowOrder order) {
   WindowResult report;
-  const std::vector<NodeId> free_nodes = window(*graph, v, hops);
   std::unordered_map<NodeId, std::size_t> slot;  // node → index into the parameter arrays
   std::vector<NodeId> nodes;
   auto slotOf = [&](NodeId u) {
@@ -133,8 +141,52 @@ WindowResult solveWindow(ViewGraph* graph, NodeId v, int hops, const RelaxationO
     x[s] = graph->node(nodes[s]).pose.position();
     phi[s] = graph->node(nodes[s]).pose.theta;
   }
-  const ceres::Solver::Options solver_options = windowSolverOptions(options);
+  const ceres::Solver::Options solver_options = windowSolverOptions(free_count, max_iterations);
   auto isFree = [&](NodeId u) { return slot.at(u) < free_count; };
+
+  auto solveHeadings = [&] {
+    if (headings.empty()) return;
+    ceres::Problem problem;
+    for (int h : headings) {
+      const HeadingMeasurement& m = graph->headings()[static_cast<std::size_t>(h)];
+      problem.AddResidualBlock(newHeadingCostFunction(m, options.embedding), nullptr, &phi[slot.at(m.from)],
+                               &phi[slot.at(m.to)]);
+    }
+    for (std::size_t s = 0; s < nodes.size(); ++s) {
+      if (problem.HasParameterBlock(&phi[s]) && (s >= free_count || nodes[s] == 0)) {
+        problem.SetParameterBlockConstant(&phi[s]);
+      }
+    }
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver_options, &problem, &summary);
+    if (!summary.IsSolutionUsable()) {
+      for (std::size_t s = 0; s < nodes.size(); ++s) phi[s] = graph->node(nodes[s]).pose.theta;
+    }
+    report.capped = report.capped || summary.termination_type == ceres::NO_CONVERGENCE;
+  };
+  // Headings first (the batch's order with the heading-first start): the free positions restart from
+  // the pose relations rotated by the new headings, with the ring as anchors, as a loop closure turns the
+  // legs along the whole loop; the position solve then starts there.
+  if (order == WindowOrder::kHeadingsFirst) {
+    solveHeadings();
+    std::vector<double> all_phi(static_cast<std::size_t>(graph->nodeCount()));
+    std::vector<Eigen::Vector2d> all_x(static_cast<std::size_t>(graph->nodeCount()));
+    for (NodeId u = 0; u < graph->nodeCount(); ++u) {
+      all_phi[static_cast<std::size_t>(u)] = graph->node(u).pose.theta;
+      all_x[static_cast<std::size_t>(u)] = graph->node(u).pose.position();
+    }
+    std::vector<NodeId> unknown;
+    for (std::size_t s = 0; s < nodes.size(); ++s) {
+      all_phi[static_cast<std::size_t>(nodes[s])] = phi[s];
+      if (s < free_count && nodes[s] > 1) unknown.push_back(nodes[s]);  // nodes 0 and 1 keep the gauge
+    }
+    try {
+      initialPositions(*graph, all_phi, unknown, &all_x);
+      for (std::size_t s = 0; s < free_count; ++s) x[s] = all_x[static_cast<std::size_t>(nodes[s])];
+    } catch (const InvalidArgument&) {
+      // free nodes tied to no anchor: the position solve starts from the current estimate
+    }
+  }
 
   if (!triplets.empty() || !relations.empty()) {
     ceres::Problem problem;
@@ -168,28 +220,10 @@ WindowResult solveWindow(ViewGraph* graph, NodeId v, int hops, const RelaxationO
     if (!summary.IsSolutionUsable()) {
       for (std::size_t s = 0; s < nodes.size(); ++s) x[s] = graph->node(nodes[s]).pose.position();
     }
-    report.capped = summary.termination_type == ceres::NO_CONVERGENCE;
+    report.capped = report.capped || summary.termination_type == ceres::NO_CONVERGENCE;
     report.cost_per_block = summary.final_cost / static_cast<double>(triplets.size() + relations.size());
   }
-  if (!headings.empty()) {
-    ceres::Problem problem;
-    for (int h : headings) {
-      const HeadingMeasurement& m = graph->headings()[static_cast<std::size_t>(h)];
-      problem.AddResidualBlock(newHeadingCostFunction(m, options.embedding), nullptr, &phi[slot.at(m.from)],
-                               &phi[slot.at(m.to)]);
-    }
-    for (std::size_t s = 0; s < nodes.size(); ++s) {
-      if (problem.HasParameterBlock(&phi[s]) && (s >= free_count || nodes[s] == 0)) {
-        problem.SetParameterBlockConstant(&phi[s]);
-      }
-    }
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver_options, &problem, &summary);
-    if (!summary.IsSolutionUsable()) {
-      for (std::size_t s = 0; s < nodes.size(); ++s) phi[s] = graph->node(nodes[s]).pose.theta;
-    }
-    report.capped = report.capped || summary.termination_type == ceres::NO_CONVERGENCE;
-  }
+  if (order == WindowOrder::kPositionsFirst) solveHeadings();
   for (std::size_t s = 0; s < free_count; ++s) {
     const NodeId u = nodes[s];
     if (u == 0 || !isFree(u)) continue;
@@ -202,6 +236,6 @@ WindowResult solveWindow(ViewGraph* graph, NodeId v, int hops, const RelaxationO
   return report;
 }
 
-}  // namespace
+}  // namespace relaxation_detail
 
 }  // namespace vgn

@@ -266,6 +266,154 @@ TEST(RelaxLocally, CapAndValidation) {
   EXPECT_THROW(relaxLocally(&g, 5, options), InvalidArgument);
 }
 
+// The perimeter of a rows × cols grid as one loop: its nodes renumbered 0, 1, … in driving order, with
+// the grid's measurements along perimeter edges only, so the last node closes a loop of 2(rows+cols)−4
+// edges. Ring-shaped maps (one long loop, few closures) are where a local window fails.
+struct RingGraph {
+  std::vector<Pose2> truth;
+  SyntheticViewGraph measurements;  // relabelled, perimeter only
+};
+
+RingGraph perimeterRing(const GridGraphOptions& o) {
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  std::vector<int> order;  // grid ids in driving order
+  for (int c = 0; c < o.cols; ++c) order.push_back(c);
+  for (int r = 1; r < o.rows; ++r) order.push_back(r * o.cols + o.cols - 1);
+  for (int c = o.cols - 2; c >= 0; --c) order.push_back((o.rows - 1) * o.cols + c);
+  for (int r = o.rows - 2; r >= 1; --r) order.push_back(r * o.cols);
+  std::vector<int> label(s.truth.size(), -1);
+  RingGraph ring;
+  for (std::size_t n = 0; n < order.size(); ++n) {
+    label[static_cast<std::size_t>(order[n])] = static_cast<int>(n);
+    ring.truth.push_back(s.truth[static_cast<std::size_t>(order[n])]);
+  }
+  const int count = static_cast<int>(order.size());
+  auto onRing = [&](NodeId a, NodeId b) {
+    const int la = label[static_cast<std::size_t>(a)], lb = label[static_cast<std::size_t>(b)];
+    return la >= 0 && lb >= 0 && (std::abs(la - lb) == 1 || std::abs(la - lb) == count - 1);
+  };
+  auto relabel = [&](NodeId v) { return label[static_cast<std::size_t>(v)]; };
+  for (PoseRelation r : s.relations) {
+    if (!onRing(r.from, r.to)) continue;
+    r.from = relabel(r.from);
+    r.to = relabel(r.to);
+    ring.measurements.relations.push_back(r);
+  }
+  for (HeadingMeasurement h : s.headings) {
+    if (!onRing(h.from, h.to)) continue;
+    h.from = relabel(h.from);
+    h.to = relabel(h.to);
+    ring.measurements.headings.push_back(h);
+  }
+  for (TripletMeasurement m : s.triplets) {
+    if (!onRing(m.i, m.j) || !onRing(m.j, m.k)) continue;
+    m.i = relabel(m.i);
+    m.j = relabel(m.j);
+    m.k = relabel(m.k);
+    ring.measurements.triplets.push_back(m);
+  }
+  return ring;
+}
+
+// Nodes arrive in driving order, each at dead reckoning from its predecessor, with the measurements
+// whose nodes are all known; relaxed with the edges they added as new.
+ViewGraph replayRing(const RingGraph& ring, const RelaxationOptions& options, int* escalations) {
+  const SyntheticViewGraph& s = ring.measurements;
+  ViewGraph g;
+  *escalations = 0;
+  for (int v = 0; v < static_cast<int>(ring.truth.size()); ++v) {
+    Pose2 start = ring.truth[0];
+    for (const PoseRelation& r : s.relations) {
+      if (r.from == v - 1 && r.to == v) start = compose(g.node(v - 1).pose, r.delta);
+      if (r.to == v - 1 && r.from == v) start = compose(g.node(v - 1).pose, inverse(r.delta));
+    }
+    g.addNode(Snapshot{}, start);
+    const std::size_t edges_before = g.edges().size();
+    for (const PoseRelation& r : s.relations) {
+      if (std::max(r.from, r.to) == v) g.addPoseRelation(r);
+    }
+    for (const HeadingMeasurement& h : s.headings) {
+      if (std::max(h.from, h.to) == v) g.addHeading(h);
+    }
+    for (const TripletMeasurement& m : s.triplets) {
+      if (lastNode(m) == v) g.addTriplet(m);
+    }
+    std::vector<std::pair<NodeId, NodeId>> added;
+    for (std::size_t e = edges_before; e < g.edges().size(); ++e) added.emplace_back(g.edges()[e].a, g.edges()[e].b);
+    *escalations += relaxLocally(&g, v, options, added).escalations;
+  }
+  return g;
+}
+
+TEST(LoopClosure, HopsAvoidingEdge) {
+  ViewGraph g;
+  for (int v = 0; v < 7; ++v) g.addNode(Snapshot{}, {static_cast<double>(v), 0.0, 0.0});
+  for (int v = 0; v < 5; ++v) g.setEdge(v, v + 1, EdgeKind::kTraversable);
+  g.setEdge(5, 0, EdgeKind::kTraversable);  // a loop of six edges
+  g.setEdge(5, 6, EdgeKind::kTraversable);  // a leaf: a bridge
+  EXPECT_EQ(hopsAvoidingEdge(g, 0, 5, 10), 5);
+  EXPECT_EQ(hopsAvoidingEdge(g, 5, 0, 10), 5);
+  EXPECT_EQ(hopsAvoidingEdge(g, 0, 5, 3), 4);  // farther than the bound
+  EXPECT_EQ(hopsAvoidingEdge(g, 5, 6, 3), -1);
+  EXPECT_EQ(hopsAvoidingEdge(g, 6, 5, 3), -1);
+  EXPECT_EQ(hopsAvoidingEdge(g, 0, 3, 10), 3);  // not an edge: the plain hop distance
+  EXPECT_THROW(hopsAvoidingEdge(g, 0, 0, 3), InvalidArgument);
+  EXPECT_THROW(hopsAvoidingEdge(g, 0, 7, 3), InvalidArgument);
+  EXPECT_THROW(hopsAvoidingEdge(g, 0, 5, -1), InvalidArgument);
+}
+
+class LoopClosureReplay : public ::testing::TestWithParam<int> {};
+
+TEST_P(LoopClosureReplay, EscalationBringsTheRelaxationWithinOneAndAHalfOfTheBatch) {
+  GridGraphOptions o;
+  o.rows = 7;
+  o.cols = 8;  // a loop of 26 edges
+  o.seed = static_cast<std::uint64_t>(GetParam());
+  const RingGraph ring = perimeterRing(o);
+  RelaxationOptions window;
+  window.method = RelaxationMethod::kWindow;
+  int escalations = 0;
+  const ViewGraph plain = replayRing(ring, window, &escalations);
+  EXPECT_EQ(escalations, 0);  // loop_closure_hops = 0: no check
+  ViewGraph batch = plain;
+  EmbeddingOptions batch_options;
+  batch_options.initialise_from_headings = true;
+  ASSERT_TRUE(solveTripletBatch(&batch, batch_options).converged);
+  const double e_batch = alignedRmsError(batch, ring.truth), e_plain = alignedRmsError(plain, ring.truth);
+
+  window.loop_closure_hops = 8;
+  const ViewGraph loop = replayRing(ring, window, &escalations);
+  EXPECT_EQ(escalations, 1);  // only the closing edge
+  const double e_loop = alignedRmsError(loop, ring.truth);
+  EXPECT_LE(e_loop, 1.5 * e_batch) << "loop window " << e_loop << " batch " << e_batch << " plain " << e_plain;
+  EXPECT_LT(e_loop, e_plain);
+
+  window.loop_closure_action = LoopClosureAction::kBatch;
+  const ViewGraph escalated = replayRing(ring, window, &escalations);
+  EXPECT_EQ(escalations, 1);
+  EXPECT_LE(alignedRmsError(escalated, ring.truth), 1.5 * e_batch);
+  std::printf("[          ] RMSE batch %.3f, window %.3f, loop window %.3f, loop batch %.3f m\n", e_batch, e_plain,
+              e_loop, alignedRmsError(escalated, ring.truth));
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, LoopClosureReplay, ::testing::Values(1, 2, 3));
+
+TEST(LoopClosure, Validation) {
+  GridGraphOptions o;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  ViewGraph g = s.makeGraph(s.truth);
+  RelaxationOptions options;
+  options.loop_closure_hops = -1;
+  EXPECT_THROW(relaxLocally(&g, 5, options), InvalidArgument);
+  options.loop_closure_hops = 4;
+  options.loop_max_iterations = 0;
+  EXPECT_THROW(relaxLocally(&g, 5, options), InvalidArgument);
+  options.loop_max_iterations = 10;
+  EXPECT_THROW(relaxLocally(&g, 5, options, {{5, 5}}), InvalidArgument);
+  EXPECT_THROW(relaxLocally(&g, 5, options, {{5, 99}}), InvalidArgument);
+  EXPECT_EQ(relaxLocally(&g, 5, options, {{5, 6}}).escalations, 0);  // a 4-edge grid loop
+}
+
 TEST(RelaxLocally, NodeWithoutMeasurementsStaysPut) {
   ViewGraph g;
   g.addNode(Snapshot{}, {0.0, 0.0, 0.0});

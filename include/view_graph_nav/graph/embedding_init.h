@@ -34,6 +34,11 @@ HeadingInitReport initialHeadings(const ViewGraph& graph, const EmbeddingOptions
 // equation x_to − x_from = R(φ_from) t with weight (R Σ Rᵀ)⁻¹. Gauge: the lowest node of every connected
 // component (of the pose relations) keeps its position in `x`; nodes without relations keep theirs.
 void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, std::vector<Eigen::Vector2d>* x);
+// The same with only `free_nodes` unknown (those without pose relations keep their x) and every other
+// node an anchor at its x: the positions of a window whose ring is held fixed. Throws InvalidArgument
+// when a group of free nodes is tied to no anchor (singular normal equations).
+void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, const std::vector<NodeId>& free_nodes,
+                      std::vector<Eigen::Vector2d>* x);
 
 // Both, written into the graph's poses.
 HeadingInitReport initialiseFromHeadings(ViewGraph* graph, const EmbeddingOptions& options = {});

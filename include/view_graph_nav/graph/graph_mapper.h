@@ -80,7 +80,10 @@ class GraphMapper {
   int measurementsOn(NodeId a, NodeId b) const;
 
  private:
-  RelaxationReport relaxFrom(const std::vector<NodeId>& nodes);
+  // new_edges: the edges the measurement added (RelaxationOptions::loop_closure_hops checks them).
+  RelaxationReport relaxFrom(const std::vector<NodeId>& nodes, const std::vector<std::pair<NodeId, NodeId>>& new_edges);
+  // The pairs that have no edge yet (distinct, known nodes; each once).
+  std::vector<std::pair<NodeId, NodeId>> missingEdges(const std::vector<std::pair<NodeId, NodeId>>& pairs) const;
 
   GraphMapperOptions options_;
   ViewGraph graph_;

@@ -2,6 +2,9 @@
 // problems around its node instead of the full batch of graph/embedding.h.
 #pragma once
 
+#include <utility>
+#include <vector>
+
 #include "view_graph_nav/graph/embedding.h"
 #include "view_graph_nav/graph/view_graph.h"
 
@@ -10,6 +13,12 @@ namespace vgn {
 enum class RelaxationMethod {
   kNodeSweep,  // eq. 19 node by node (Gauss–Seidel), the 2×2 solver below
   kWindow,     // one Ceres problem over a k-hop window (relaxWindow)
+};
+
+// What a loop closure (a new edge whose ends were far apart in the graph) escalates to.
+enum class LoopClosureAction {
+  kLoopWindow,  // a Ceres window, headings first: the nodes on the shortest other path between its ends, plus window_hops
+  kBatch,       // the batch of eqs 10 + 18 (solveTripletBatch) from the heading-first start
 };
 
 struct RelaxationOptions {
@@ -26,6 +35,15 @@ struct RelaxationOptions {
   double heading_threshold_rad = 1e-4;
   double total_move_threshold_m = 1e-5;  // stop when a full pass moved less than this in total
   int max_node_updates = 200;            // cap on single-node solves per call
+  // Loop closures (either method; relaxLocally's new_edges): a small window with its ring held fixed
+  // absorbs a loop closure by distorting itself, so a new edge whose ends were more than
+  // loop_closure_hops edges apart before it (the loop it closes is longer than that) escalates to
+  // loop_closure_action with at most loop_max_iterations iterations. A new edge that is a bridge (no other
+  // path) closes no loop. The check is a breadth-first search bounded by loop_closure_hops, so the common
+  // case stays independent of the graph's size. 0 disables it.
+  int loop_closure_hops = 0;
+  LoopClosureAction loop_closure_action = LoopClosureAction::kLoopWindow;
+  int loop_max_iterations = 50;
 };
 
 struct RelaxationReport {
@@ -33,7 +51,13 @@ struct RelaxationReport {
   double total_move_m = 0.0;
   double time_s = 0.0;
   bool capped = false;
+  int escalations = 0;  // loop closures handed to loop_closure_action
 };
+
+// The number of edges on the shortest path between a and b that does not use the edge {a, b}, searched
+// breadth-first to max_hops edges: max_hops + 1 when it is longer, -1 when there is no such path (the
+// edge is a bridge).
+int hopsAvoidingEdge(const ViewGraph& graph, NodeId a, NodeId b, int max_hops);
 
 // Eq. 19: starting from node v (X_v = {v}), minimise Q over x_u only (a 2-variable problem with
 // the triplets that contain u, all other nodes fixed; Levenberg–Marquardt on the 2×2 normal equations
@@ -43,7 +67,11 @@ struct RelaxationReport {
 // total and turned no node more than heading_threshold_rad, or the cap is hit. Node 0 is never moved,
 // and node 1 only along x.
 // With options.method == kWindow it calls relaxWindow instead.
-RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options = {});
+// new_edges are the edges the measurement added (the pairs of nodes that had no edge before it); with
+// options.loop_closure_hops > 0 each is checked first, and one that closes a loop longer than that
+// escalates (RelaxationOptions) instead of the local step.
+RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options = {},
+                              const std::vector<std::pair<NodeId, NodeId>>& new_edges = {});
 
 // The local subproblem as one Ceres problem: the nodes within window_hops edges of v are free, every
 // other node that shares a triplet or heading measurement with a free node is held fixed (the ring
