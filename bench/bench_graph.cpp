@@ -17,7 +17,7 @@
 //    and a third time extended (poseGraphEmbeddingOptions: leg-length terms, measurement variance floor,
 //    heading-first start). The replays: the node sweep and the window as they are, and with the
 //    loop-closure check (RelaxationOptions::loop_closure_hops, here VGN_LOOP_HOPS or 8) escalating to
-//    the loop's window or to the warm-started batch; counters escalations, us_per_node (mean
+//    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch; counters escalations, us_per_node (mean
 //    relaxation time per arriving node) and max_ms_per_node. Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after
 //    rigid alignment) and time_vs_se2 (its time over the median SE(2) time); with ground truth also
 //    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×.
@@ -284,6 +284,7 @@ enum class Method {
   kRelaxationWindow,
   kRelaxationThenBatch,
   kRelaxationLoopWindow,  // the window, loop closures escalated to the loop's window
+  kRelaxationLoopWildfire,  // the same, windows grown while their boundary moves more than 1 cm
   kRelaxationLoopBatch,   // the window, loop closures escalated to the warm-started batch
   kRelaxationSweepLoop    // the node sweep (paper's objective), loop closures to the loop's window
 };
@@ -390,20 +391,21 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
       case Method::kRelaxationWindow:
       case Method::kRelaxationThenBatch:
       case Method::kRelaxationLoopWindow:
+      case Method::kRelaxationLoopWildfire:
       case Method::kRelaxationLoopBatch:
       case Method::kRelaxationSweepLoop: {
         RelaxationOptions relax;
-        if (method == Method::kRelaxationWindow || method == Method::kRelaxationLoopWindow ||
-            method == Method::kRelaxationLoopBatch) {
+        const bool loop = method == Method::kRelaxationLoopWindow || method == Method::kRelaxationLoopWildfire ||
+                          method == Method::kRelaxationLoopBatch || method == Method::kRelaxationSweepLoop;
+        if (method == Method::kRelaxationWindow || (loop && method != Method::kRelaxationSweepLoop)) {
           relax.method = RelaxationMethod::kWindow;
           relax.embedding = poseGraphEmbeddingOptions();
           relax.embedding.initialise_from_headings = false;  // incremental: no batch start
           objective_options = relax.embedding;
         }
-        if (method == Method::kRelaxationLoopWindow || method == Method::kRelaxationLoopBatch ||
-            method == Method::kRelaxationSweepLoop) {
+        if (loop) {
           relax.loop_closure_hops = loopClosureHops();
-          if (const char* it = std::getenv("VGN_LOOP_ITERS")) relax.loop_max_iterations = std::atoi(it);
+          if (method == Method::kRelaxationLoopWildfire) relax.window_wildfire_m = 0.01;
           relax.loop_closure_action =
               method == Method::kRelaxationLoopBatch ? LoopClosureAction::kBatch : LoopClosureAction::kLoopWindow;
         }
@@ -455,6 +457,7 @@ void registerPoseGraphBenchmarks() {
       {"relaxation_window", Method::kRelaxationWindow},
       {"relaxation+triplet_batch", Method::kRelaxationThenBatch},
       {"relaxation_window_loop", Method::kRelaxationLoopWindow},
+      {"relaxation_window_loop_wildfire", Method::kRelaxationLoopWildfire},
       {"relaxation_window_loop_batch", Method::kRelaxationLoopBatch},
       {"relaxation_loop", Method::kRelaxationSweepLoop}};
   const std::pair<const char*, const char*> files[] = {

@@ -32,6 +32,12 @@ WindowResult solveWindow(ViewGraph* graph, const std::vector<NodeId>& free_nodes
 bool escalateLoopClosures(ViewGraph* graph, const std::vector<std::pair<NodeId, NodeId>>& new_edges,
                           const RelaxationOptions& options, RelaxationReport* report);
 
+// solveWindow over the nodes within `hops` of `sources`, the hops doubled while the window is strained
+// (mean cost per residual block above options.window_growth_cost) or the correction reaches its
+// boundary (options.window_wildfire_m), up to options.window_max_free_nodes. time_s is left 0.
+RelaxationReport solveGrowingWindow(ViewGraph* graph, const std::vector<NodeId>& sources, int hops, int max_iterations,
+                                    WindowOrder order, const RelaxationOptions& options);
+
 // Nodes within `hops` edges of any of `sources`, breadth-first (sources first).
 std::vector<NodeId> nodesWithinHops(const ViewGraph& graph, const std::vector<NodeId>& sources, int hops);
 

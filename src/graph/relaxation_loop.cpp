@@ -123,10 +123,10 @@ bool escalateLoopClosures(ViewGraph* graph, const std::vector<std::pair<NodeId, 
     report->capped = report->capped || !r.converged;
     return true;
   }
-  const WindowResult r =
-      solveWindow(graph, free_nodes, options, options.loop_max_iterations, WindowOrder::kHeadingsFirst);
-  report->node_updates += r.free_nodes;
-  report->total_move_m += r.move_m;
+  const RelaxationReport r =
+      solveGrowingWindow(graph, loop, options.window_hops, options.loop_max_iterations, WindowOrder::kHeadingsFirst, options);
+  report->node_updates += r.node_updates;
+  report->total_move_m += r.total_move_m;
   report->capped = report->capped || r.capped;
   return true;
 }

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 #include <unordered_map>
+#include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include <ceres/ceres.h>
@@ -64,33 +66,61 @@ RelaxationReport relaxWindow(ViewGraph* graph, NodeId v, const RelaxationOptions
   if (graph == nullptr) throw InvalidArgument("relaxWindow: graph is null");
   if (!graph->hasNode(v)) throw InvalidArgument("relaxWindow: unknown node " + std::to_string(v));
   if (options.window_hops < 0 || options.window_max_iterations < 1 || !(options.window_growth_cost >= 0.0) ||
-      options.window_max_free_nodes < 1) {
+      options.window_max_free_nodes < 1 || !(options.window_wildfire_m >= 0.0)) {
     throw InvalidArgument(
-        "relaxWindow: window_hops and window_growth_cost must be >= 0, window_max_iterations and "
-        "window_max_free_nodes >= 1");
+        "relaxWindow: window_hops, window_growth_cost and window_wildfire_m must be >= 0, window_max_iterations "
+        "and window_max_free_nodes >= 1");
   }
   const auto start = std::chrono::steady_clock::now();
-  RelaxationReport report;
-  int hops = options.window_hops;
-  for (;;) {
-    const relaxation_detail::WindowResult r = relaxation_detail::solveWindow(
-        graph, relaxation_detail::nodesWithinHops(*graph, {v}, hops), options, options.window_max_iterations,
-        relaxation_detail::WindowOrder::kPositionsFirst);
-    report.node_updates += r.free_nodes;
-    report.total_move_m += r.move_m;
-    report.capped = r.capped;
-    if (options.window_growth_cost <= 0.0 || r.cost_per_block <= options.window_growth_cost) break;
-    if (r.free_nodes >= graph->nodeCount() || 2 * r.free_nodes > options.window_max_free_nodes) {
-      report.capped = true;
-      break;
-    }
-    hops = std::max(1, 2 * hops);
-  }
+  RelaxationReport report = relaxation_detail::solveGrowingWindow(
+      graph, {v}, options.window_hops, options.window_max_iterations, relaxation_detail::WindowOrder::kPositionsFirst,
+      options);
   report.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
 
 namespace relaxation_detail {
+
+RelaxationReport solveGrowingWindow(ViewGraph* graph, const std::vector<NodeId>& sources, int hops, int max_iterations,
+                                    WindowOrder order, const RelaxationOptions& options) {
+  RelaxationReport report;
+  for (;;) {
+    const std::vector<NodeId> free_nodes = nodesWithinHops(*graph, sources, hops);
+    // The window's boundary layer (free nodes with a neighbour outside) and where it starts.
+    std::vector<std::pair<NodeId, Eigen::Vector2d>> boundary;
+    if (options.window_wildfire_m > 0.0) {
+      const std::unordered_set<NodeId> inside(free_nodes.begin(), free_nodes.end());
+      for (NodeId u : free_nodes) {
+        for (NodeId w : graph->neighbours(u)) {
+          if (inside.count(w) == 0) {
+            boundary.emplace_back(u, graph->node(u).pose.position());
+            break;
+          }
+        }
+      }
+    }
+    const WindowResult r = solveWindow(graph, free_nodes, options, max_iterations, order);
+    report.node_updates += r.free_nodes;
+    report.total_move_m += r.move_m;
+    report.capped = r.capped;
+    double boundary_move = 0.0;
+    for (const auto& [u, before] : boundary) {
+      boundary_move = std::max(boundary_move, (graph->node(u).pose.position() - before).norm());
+    }
+    const bool strained = options.window_growth_cost > 0.0 && r.cost_per_block > options.window_growth_cost;
+    const bool spreading = options.window_wildfire_m > 0.0 && boundary_move > options.window_wildfire_m;
+    if (!strained && !spreading) break;
+    if (r.free_nodes >= graph->nodeCount() || 2 * r.free_nodes > options.window_max_free_nodes) {
+      report.capped = strained;
+      break;
+    }
+    hops = std::max(1, 2 * hops);
+    // A grown window is a loop's correction: solved as the loop window is (headings first).
+    max_iterations = std::max(max_iterations, options.loop_max_iterations);
+    order = WindowOrder::kHeadingsFirst;
+  }
+  return report;
+}
 
 WindowResult solveWindow(ViewGraph* graph, const std::vector<NodeId>& free_nodes, const RelaxationOptions& options,
                          int max_iterations, WindowOrder order) {

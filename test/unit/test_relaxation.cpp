@@ -10,6 +10,7 @@
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/graph/embedding.h"
+#include "view_graph_nav/graph/pose_graph.h"
 #include "view_graph_nav/graph/relaxation.h"
 #include "view_graph_nav/graph/synthetic_graph.h"
 
@@ -288,6 +289,7 @@ RingGraph perimeterRing(const GridGraphOptions& o) {
     ring.truth.push_back(s.truth[static_cast<std::size_t>(order[n])]);
   }
   const int count = static_cast<int>(order.size());
+  ring.measurements.truth = ring.truth;
   auto onRing = [&](NodeId a, NodeId b) {
     const int la = label[static_cast<std::size_t>(a)], lb = label[static_cast<std::size_t>(b)];
     return la >= 0 && lb >= 0 && (std::abs(la - lb) == 1 || std::abs(la - lb) == count - 1);
@@ -397,6 +399,49 @@ TEST_P(LoopClosureReplay, EscalationBringsTheRelaxationWithinOneAndAHalfOfTheBat
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, LoopClosureReplay, ::testing::Values(1, 2, 3));
+
+TEST(LoopClosure, WildfireGrowsTheWindowUntilTheCorrectionDiesOut) {
+  // The ring at the batch optimum of its open chain; then the closing edge's measurements arrive. The
+  // 2-hop window (5 nodes on a ring) cannot take the closure's correction: its boundary moves by far
+  // more than 1 mm, so with the wildfire rule the window grows and ends nearer the closed ring's batch.
+  GridGraphOptions o;
+  o.rows = 7;
+  o.cols = 8;
+  o.seed = 5;
+  const RingGraph ring = perimeterRing(o);
+  const SyntheticViewGraph& s = ring.measurements;
+  const int last = static_cast<int>(ring.truth.size()) - 1;
+  auto closes = [last](NodeId a, NodeId b) { return (a == 0 && b == last) || (a == last && b == 0); };
+  ViewGraph g;
+  for (const Pose2& p : ring.truth) g.addNode(Snapshot{}, p);
+  std::vector<PoseRelation> late_relations;
+  std::vector<HeadingMeasurement> late_headings;
+  std::vector<TripletMeasurement> late_triplets;
+  for (const PoseRelation& r : s.relations) closes(r.from, r.to) ? late_relations.push_back(r) : g.addPoseRelation(r);
+  for (const HeadingMeasurement& h : s.headings) closes(h.from, h.to) ? late_headings.push_back(h) : g.addHeading(h);
+  for (const TripletMeasurement& m : s.triplets) {
+    closes(m.i, m.j) || closes(m.j, m.k) ? late_triplets.push_back(m) : g.addTriplet(m);
+  }
+  ASSERT_TRUE(solveTripletBatch(&g).converged);
+  for (const PoseRelation& r : late_relations) g.addPoseRelation(r);
+  for (const HeadingMeasurement& h : late_headings) g.addHeading(h);
+  for (const TripletMeasurement& m : late_triplets) g.addTriplet(m);
+  ViewGraph batch = g;
+  ASSERT_TRUE(solveTripletBatch(&batch).converged);
+
+  RelaxationOptions options;
+  options.method = RelaxationMethod::kWindow;
+  options.window_growth_cost = 0.0;  // only the wildfire rule grows the window
+  ViewGraph local = g;
+  EXPECT_EQ(relaxLocally(&local, last, options).node_updates, 5);
+  options.window_wildfire_m = 1e-3;
+  ViewGraph grown = g;
+  EXPECT_GT(relaxLocally(&grown, last, options).node_updates, 5 + 9);  // at least one growth (4 hops: 9 nodes)
+  EXPECT_LT(positionObjective(grown), positionObjective(local));
+  EXPECT_LT(maxPositionError(grown, nodePoses(batch)), 0.5 * maxPositionError(local, nodePoses(batch)));
+  options.window_wildfire_m = -1.0;
+  EXPECT_THROW(relaxLocally(&g, last, options), InvalidArgument);
+}
 
 TEST(LoopClosure, Validation) {
   GridGraphOptions o;

@@ -31,6 +31,10 @@ struct RelaxationOptions {
   // double and the window is solved again, up to window_max_free_nodes free nodes. 0 disables it.
   double window_growth_cost = 5.0;
   int window_max_free_nodes = 5000;
+  // kWindow, iSAM2's "wildfire": when the solve moved a node of the window's boundary layer (a free node
+  // with a neighbour outside) by more than this, the correction has not died out inside the window —
+  // as when a new loop closure adds information about a whole loop — and the hops double too. 0 disables.
+  double window_wildfire_m = 0.0;
   double move_threshold_m = 1e-4;        // a node that moved more than this queues its neighbours
   double heading_threshold_rad = 1e-4;
   double total_move_threshold_m = 1e-5;  // stop when a full pass moved less than this in total
