@@ -17,9 +17,9 @@
 //    and a third time extended (poseGraphEmbeddingOptions: leg-length terms, measurement variance floor,
 //    heading-first start). The replays: the node sweep and the window as they are, and with the
 //    loop-closure check (RelaxationOptions::loop_closure_hops, here VGN_LOOP_HOPS or 8) escalating to
-//    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch; counters escalations, us_per_node (mean
-//    relaxation time per arriving node) and max_ms_per_node. Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after
-//    rigid alignment) and time_vs_se2 (its time over the median SE(2) time); with ground truth also
+//    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch;
+//    counters escalations, us_per_node (mean relaxation time per arriving node) and max_ms_per_node.
+//    Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after rigid alignment) and time_vs_se2 (its time over the median SE(2) time); with ground truth also
 //    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×.
 //    The data folder is the first argument left after the benchmark flags, else the environment
 //    variable VGN_POSEGRAPH_DIR, else /work/shared/data/posegraph; a missing file skips that
@@ -264,7 +264,9 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const
     for (int t : triplets_at[sv]) g.addTriplet(full.triplets()[static_cast<std::size_t>(t)]);
     for (int h : headings_at[sv]) g.addHeading(full.headings()[static_cast<std::size_t>(h)]);
     new_edges.clear();
-    for (std::size_t e = edges_before; e < g.edges().size(); ++e) new_edges.emplace_back(g.edges()[e].a, g.edges()[e].b);
+    for (std::size_t e = edges_before; e < g.edges().size(); ++e) {
+      new_edges.emplace_back(g.edges()[e].a, g.edges()[e].b);
+    }
     const RelaxationReport r = relaxLocally(&g, v, options, new_edges);
     stats->time_s += r.time_s;
     stats->max_time_s = std::max(stats->max_time_s, r.time_s);

@@ -65,7 +65,8 @@ RelaxationReport GraphMapper::relaxFrom(const std::vector<NodeId>& nodes,
   return total;
 }
 
-std::vector<std::pair<NodeId, NodeId>> GraphMapper::missingEdges(const std::vector<std::pair<NodeId, NodeId>>& pairs) const {
+std::vector<std::pair<NodeId, NodeId>> GraphMapper::missingEdges(
+    const std::vector<std::pair<NodeId, NodeId>>& pairs) const {
   std::vector<std::pair<NodeId, NodeId>> missing;
   for (const auto& [a, b] : pairs) {
     const bool listed = std::find_if(missing.begin(), missing.end(), [a = a, b = b](const auto& e) {

@@ -20,9 +20,10 @@ struct WindowResult {
 enum class WindowOrder { kPositionsFirst, kHeadingsFirst };
 
 // One Ceres problem with `free_nodes` free and every node sharing a measurement with one of them held
-// fixed (the ring): positions, then headings (kHeadingsFirst: headings, the free positions restarted
-// from the pose relations rotated by them (initialPositions with the ring as anchors), then positions), at most max_iterations Levenberg–Marquardt iterations
-// each, dense Cholesky for a small window and sparse Cholesky for a large one. Writes the free nodes' poses back.
+// fixed (the ring): positions, then headings; kHeadingsFirst: headings, the free positions restarted
+// from the pose relations rotated by them (initialPositions with the ring as anchors), then positions.
+// At most max_iterations Levenberg–Marquardt iterations each, dense Cholesky for a small window and
+// sparse Cholesky for a large one. Writes the free nodes' poses back.
 WindowResult solveWindow(ViewGraph* graph, const std::vector<NodeId>& free_nodes, const RelaxationOptions& options,
                          int max_iterations, WindowOrder order);
 

@@ -2,7 +2,7 @@
 // the graph closes a loop that a small window with a fixed ring cannot absorb without distorting
 // itself. iSAM's reasoning: the estimates a loop closure changes are those of the whole loop, so the
 // loop (the shortest other path between the edge's ends plus window_hops around it) is solved as one
-// window, or the batch is run from the current estimate. The check itself is a breadth-first search
+// window, headings first, or the batch is run from the heading-first start. The check itself is a breadth-first search
 // bounded by loop_closure_hops, independent of the graph's size.
 #include <algorithm>
 #include <string>
@@ -123,8 +123,8 @@ bool escalateLoopClosures(ViewGraph* graph, const std::vector<std::pair<NodeId, 
     report->capped = report->capped || !r.converged;
     return true;
   }
-  const RelaxationReport r =
-      solveGrowingWindow(graph, loop, options.window_hops, options.loop_max_iterations, WindowOrder::kHeadingsFirst, options);
+  const RelaxationReport r = solveGrowingWindow(graph, loop, options.window_hops, options.loop_max_iterations,
+                                                WindowOrder::kHeadingsFirst, options);
   report->node_updates += r.node_updates;
   report->total_move_m += r.total_move_m;
   report->capped = report->capped || r.capped;

@@ -111,7 +111,7 @@ RelaxationReport solveGrowingWindow(ViewGraph* graph, const std::vector<NodeId>&
     const bool spreading = options.window_wildfire_m > 0.0 && boundary_move > options.window_wildfire_m;
     if (!strained && !spreading) break;
     if (r.free_nodes >= graph->nodeCount() || 2 * r.free_nodes > options.window_max_free_nodes) {
-      report.capped = strained;
+      report.capped = r.capped || strained;
       break;
     }
     hops = std::max(1, 2 * hops);

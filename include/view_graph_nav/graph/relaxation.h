@@ -17,7 +17,7 @@ enum class RelaxationMethod {
 
 // What a loop closure (a new edge whose ends were far apart in the graph) escalates to.
 enum class LoopClosureAction {
-  kLoopWindow,  // a Ceres window, headings first: the nodes on the shortest other path between its ends, plus window_hops
+  kLoopWindow,  // a Ceres window, headings first: the shortest other path between its ends plus window_hops
   kBatch,       // the batch of eqs 10 + 18 (solveTripletBatch) from the heading-first start
 };
 
