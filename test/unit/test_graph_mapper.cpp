@@ -115,6 +115,32 @@ TEST(GraphMapper, MeasurementsRelaxTowardsTheTruth) {
   EXPECT_GT(mapper.measurementsOn(0, 1), 0);
 }
 
+TEST(GraphMapper, AClosingRelationEscalatesOnceAndARepeatedOneNot) {
+  // Eight nodes on a circle joined in order; the relation 7 → 0 adds an edge whose ends were 7 edges
+  // apart: a loop closure with loop_closure_hops = 4. A second measurement on that edge adds no edge.
+  GraphMapperOptions options;
+  options.relaxation.method = RelaxationMethod::kWindow;
+  options.relaxation.loop_closure_hops = 4;
+  GraphMapper mapper(options);
+  std::vector<Pose2> truth;
+  for (int n = 0; n < 8; ++n) {
+    const double a = 0.25 * kPi * n;
+    truth.push_back({std::cos(a), std::sin(a), wrapAngle(a + 0.5 * kPi)});
+    mapper.addNode(stripes(n), truth.back(), Eigen::Matrix3d::Zero());
+  }
+  auto relation = [&](int from, int to) {
+    PoseRelation r;
+    r.from = from;
+    r.to = to;
+    r.delta = between(truth[static_cast<std::size_t>(from)], truth[static_cast<std::size_t>(to)]);
+    r.covariance = 1e-4 * Eigen::Matrix3d::Identity();
+    return r;
+  };
+  for (int n = 1; n < 8; ++n) EXPECT_EQ(mapper.addPoseRelation(relation(n - 1, n)).escalations, 0) << n;
+  EXPECT_EQ(mapper.addPoseRelation(relation(7, 0)).escalations, 1);
+  EXPECT_EQ(mapper.addPoseRelation(relation(7, 0)).escalations, 0);
+}
+
 TEST(GraphMapper, LocalizeRanksNodesInTheRegionBySimilarity) {
   GraphMapper mapper;
   mapper.addNode(stripes(0), {0.0, 0.0, 0.0}, Eigen::Matrix3d::Zero());
