@@ -19,7 +19,8 @@
 //    loop-closure check (RelaxationOptions::loop_closure_hops, here VGN_LOOP_HOPS or 8) escalating to
 //    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch;
 //    counters escalations, us_per_node (mean relaxation time per arriving node) and max_ms_per_node.
-//    Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after rigid alignment) and time_vs_se2 (its time over the median SE(2) time); with ground truth also
+//    Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after rigid alignment) and
+//    time_vs_se2 (its time over the median SE(2) time); with ground truth also
 //    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×.
 //    The data folder is the first argument left after the benchmark flags, else the environment
 //    variable VGN_POSEGRAPH_DIR, else /work/shared/data/posegraph; a missing file skips that
@@ -287,7 +288,7 @@ enum class Method {
   kRelaxationThenBatch,
   kRelaxationLoopWindow,  // the window, loop closures escalated to the loop's window
   kRelaxationLoopWildfire,  // the same, windows grown while their boundary moves more than 1 cm
-  kRelaxationLoopBatch,   // the window, loop closures escalated to the warm-started batch
+  kRelaxationLoopBatch,   // the window, loop closures escalated to the batch (heading-first start)
   kRelaxationSweepLoop    // the node sweep (paper's objective), loop closures to the loop's window
 };
 

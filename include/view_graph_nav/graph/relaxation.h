@@ -73,7 +73,8 @@ int hopsAvoidingEdge(const ViewGraph& graph, NodeId a, NodeId b, int max_hops);
 // With options.method == kWindow it calls relaxWindow instead.
 // new_edges are the edges the measurement added (the pairs of nodes that had no edge before it); with
 // options.loop_closure_hops > 0 each is checked first, and one that closes a loop longer than that
-// escalates (RelaxationOptions) instead of the local step.
+// escalates (RelaxationOptions): the loop window, then the local step as usual, or the batch alone.
+// report.escalations counts them.
 RelaxationReport relaxLocally(ViewGraph* graph, NodeId v, const RelaxationOptions& options = {},
                               const std::vector<std::pair<NodeId, NodeId>>& new_edges = {});
 
