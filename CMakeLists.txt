@@ -65,7 +65,8 @@ endfunction()
 # The ROS-free core: no ROS include anywhere.
 vgn_add_layer(core
   SOURCES
-    src/core/atomic_file.cpp src/core/geometry.cpp src/core/physical_limits.cpp src/core/validation.cpp
+    src/core/atomic_file.cpp src/core/geometry.cpp src/core/number_format.cpp src/core/physical_limits.cpp
+    src/core/validation.cpp
     src/core/yaml_params.cpp
   PUBLIC_LIBS yaml-cpp)
 target_include_directories(view_graph_nav_core PUBLIC include)
@@ -173,12 +174,12 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   # Unit tests, each linked to the layer it tests (or the simulator, for closed-loop tests); the
   # layer test reads the source tree.
-  set(VGN_UNIT_TESTS_core atomic_file geometry layers)
+  set(VGN_UNIT_TESTS_core atomic_file geometry layers number_format yaml_reader)
   set(VGN_UNIT_TESTS_vision snapshot_ops)
   set(VGN_UNIT_TESTS_motion combined_homing diff_drive motion_model path_integrator wheel_odometry)
   set(VGN_UNIT_TESTS_graph
-    embedding embedding_costs graph_mapper input_fuzz mapper_journal pose_graph relaxation synthetic_graph view_graph
-    view_graph_io)
+    embedding embedding_costs graph_mapper input_fuzz mapper_journal measurements pose_graph relaxation synthetic_graph
+    view_graph view_graph_io)
   set(VGN_UNIT_TESTS_sim
     arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
   set(VGN_UNIT_TESTS_exploration exploration_planner open_angle route_follower route_planner)
