@@ -1,34 +1,10 @@
 #include "view_graph_nav/core/validation.h"
 
 #include <cmath>
-#include <cstdio>
-#include <sstream>
 
 #include "view_graph_nav/core/errors.h"
 
 namespace vgn {
-
-namespace {
-
-[[noreturn]] void throwMustBe(const char* where, const char* field, const char* what, double value) {
-  throw InvalidArgument(std::string(where) + ": " + field + " must be " + what + ", got " +
-                        formatNumber(value));
-}
-
-}  // namespace
-
-std::string formatNumber(double value) {
-  std::ostringstream out;
-  out.precision(9);
-  out << value;
-  return out.str();
-}
-
-std::string formatSignificant(double value, int significant_digits) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof(buffer), "%.*g", significant_digits, value);
-  return buffer;
-}
 
 void throwExpected(const std::string& where, const std::string& field, const std::string& expected,
                    const std::string& got) {
@@ -69,16 +45,8 @@ void requireAtLeast(const char* where, const char* field, int value, int minimum
   }
 }
 
-void mustBePositive(const char* where, const char* field, double value) {
-  if (!std::isfinite(value) || value <= 0.0) throwMustBe(where, field, "a positive finite number", value);
-}
-
-void mustBeNonNegative(const char* where, const char* field, double value) {
-  if (!std::isfinite(value) || value < 0.0) throwMustBe(where, field, "a non-negative finite number", value);
-}
-
-void mustBeFinite(const char* where, const char* field, double value) {
-  if (!std::isfinite(value)) throwMustBe(where, field, "finite", value);
+void requireFinite(const char* where, const char* field, double value) {
+  if (!std::isfinite(value)) throwExpected(where, field, "a finite number", formatNumber(value));
 }
 
 }  // namespace vgn

@@ -16,6 +16,7 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/number_format.h"
 #include "view_graph_nav/core/physical_limits.h"
 #include "view_graph_nav/graph/view_graph_io.h"
 #include "pose_graph_detail.h"

@@ -26,8 +26,8 @@ double sinc(double x) {
 WheelSpeeds wheelSpeedsFromTwist(double v_m_per_s, double omega_rad_per_s,
                                  const DiffDriveGeometry& geometry) {
   geometry.validate();
-  mustBeFinite("wheelSpeedsFromTwist", "v_m_per_s", v_m_per_s);
-  mustBeFinite("wheelSpeedsFromTwist", "omega_rad_per_s", omega_rad_per_s);
+  requireFinite("wheelSpeedsFromTwist", "v_m_per_s", v_m_per_s);
+  requireFinite("wheelSpeedsFromTwist", "omega_rad_per_s", omega_rad_per_s);
   // Notes §7: v = (l + r) / 2, ω = (r − l) / b.
   const double half_base = 0.5 * geometry.wheel_base_m;
   WheelSpeeds speeds;
@@ -44,17 +44,17 @@ WheelSpeeds wheelSpeedsFromTwist(double v_m_per_s, double omega_rad_per_s,
 }
 
 BodyIncrement bodyIncrementFromWheels(double left_m, double right_m, double wheel_base_m) {
-  mustBePositive("bodyIncrementFromWheels", "wheel_base_m", wheel_base_m);
-  mustBeFinite("bodyIncrementFromWheels", "left_m", left_m);
-  mustBeFinite("bodyIncrementFromWheels", "right_m", right_m);
+  requirePositive("bodyIncrementFromWheels", "wheel_base_m", wheel_base_m);
+  requireFinite("bodyIncrementFromWheels", "left_m", left_m);
+  requireFinite("bodyIncrementFromWheels", "right_m", right_m);
   return {0.5 * (left_m + right_m), (right_m - left_m) / wheel_base_m};
 }
 
 void wheelsFromBodyIncrement(const BodyIncrement& increment, double wheel_base_m, double* left_m,
                              double* right_m) {
-  mustBePositive("wheelsFromBodyIncrement", "wheel_base_m", wheel_base_m);
-  mustBeFinite("wheelsFromBodyIncrement", "increment.ds_m", increment.ds_m);
-  mustBeFinite("wheelsFromBodyIncrement", "increment.dtheta_rad", increment.dtheta_rad);
+  requirePositive("wheelsFromBodyIncrement", "wheel_base_m", wheel_base_m);
+  requireFinite("wheelsFromBodyIncrement", "increment.ds_m", increment.ds_m);
+  requireFinite("wheelsFromBodyIncrement", "increment.dtheta_rad", increment.dtheta_rad);
   if (left_m == nullptr || right_m == nullptr) {
     throw InvalidArgument("wheelsFromBodyIncrement: left_m and right_m must not be null");
   }
@@ -64,11 +64,11 @@ void wheelsFromBodyIncrement(const BodyIncrement& increment, double wheel_base_m
 }
 
 Pose2 integrateArc(const Pose2& pose, const BodyIncrement& increment) {
-  mustBeFinite("integrateArc", "pose.x", pose.x);
-  mustBeFinite("integrateArc", "pose.y", pose.y);
-  mustBeFinite("integrateArc", "pose.theta", pose.theta);
-  mustBeFinite("integrateArc", "increment.ds_m", increment.ds_m);
-  mustBeFinite("integrateArc", "increment.dtheta_rad", increment.dtheta_rad);
+  requireFinite("integrateArc", "pose.x", pose.x);
+  requireFinite("integrateArc", "pose.y", pose.y);
+  requireFinite("integrateArc", "pose.theta", pose.theta);
+  requireFinite("integrateArc", "increment.ds_m", increment.ds_m);
+  requireFinite("integrateArc", "increment.dtheta_rad", increment.dtheta_rad);
   // An arc of length ds turning by dθ has the chord 2·(ds/dθ)·sin(dθ/2) = ds·sinc(dθ/2), pointing along
   // the mean heading θ + dθ/2; sinc keeps it smooth down to the straight line at dθ = 0.
   const double half = 0.5 * increment.dtheta_rad;

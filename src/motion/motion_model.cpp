@@ -11,15 +11,15 @@ namespace vgn {
 namespace {
 
 void requirePose(const char* where, const Pose2& pose) {
-  mustBeFinite(where, "pose.x", pose.x);
-  mustBeFinite(where, "pose.y", pose.y);
-  mustBeFinite(where, "pose.theta", pose.theta);
+  requireFinite(where, "pose.x", pose.x);
+  requireFinite(where, "pose.y", pose.y);
+  requireFinite(where, "pose.theta", pose.theta);
 }
 
 void requireIncrement(const char* where, const OdometryIncrement& increment) {
-  mustBeFinite(where, "increment.rot1_rad", increment.rot1_rad);
-  mustBeFinite(where, "increment.trans_m", increment.trans_m);
-  mustBeFinite(where, "increment.rot2_rad", increment.rot2_rad);
+  requireFinite(where, "increment.rot1_rad", increment.rot1_rad);
+  requireFinite(where, "increment.trans_m", increment.trans_m);
+  requireFinite(where, "increment.rot2_rad", increment.rot2_rad);
 }
 
 }  // namespace
@@ -27,14 +27,14 @@ void requireIncrement(const char* where, const OdometryIncrement& increment) {
 void OdometryMotionModel::validate() const {
   const double alphas[4] = {alpha1, alpha2, alpha3, alpha4};
   for (int i = 0; i < 4; ++i) {
-    mustBeNonNegative("OdometryMotionModel", ("alpha" + std::to_string(i + 1)).c_str(), alphas[i]);
+    requireNonNegative("OdometryMotionModel", ("alpha" + std::to_string(i + 1)).c_str(), alphas[i]);
   }
 }
 
 OdometryIncrement OdometryIncrement::between(const Pose2& from, const Pose2& to, double min_translation_m) {
   requirePose("OdometryIncrement::between (from)", from);
   requirePose("OdometryIncrement::between (to)", to);
-  mustBeNonNegative("OdometryIncrement::between", "min_translation_m", min_translation_m);
+  requireNonNegative("OdometryIncrement::between", "min_translation_m", min_translation_m);
   // Notes §2: δr1 = atan2(Δy, Δx) − θ, δt = |Δ|, δr2 = Δθ − δr1 (δr1 = 0 for a tiny δt).
   const double dx = to.x - from.x;
   const double dy = to.y - from.y;
@@ -47,8 +47,8 @@ OdometryIncrement OdometryIncrement::between(const Pose2& from, const Pose2& to,
 }
 
 OdometryIncrement OdometryIncrement::fromMotion(const PolarMotion& motion) {
-  mustBeFinite("OdometryIncrement::fromMotion", "motion.turn_rad", motion.turn_rad);
-  mustBeFinite("OdometryIncrement::fromMotion", "motion.distance_m", motion.distance_m);
+  requireFinite("OdometryIncrement::fromMotion", "motion.turn_rad", motion.turn_rad);
+  requireFinite("OdometryIncrement::fromMotion", "motion.distance_m", motion.distance_m);
   // Notes §2: a paper motion decision (ρ, d) is δr1 = ρ, δt = d, δr2 = 0.
   OdometryIncrement increment;
   increment.rot1_rad = motion.turn_rad;

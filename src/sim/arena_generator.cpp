@@ -13,6 +13,7 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/number_format.h"
 #include "view_graph_nav/core/random.h"
 
 #include "arena_detail.h"
@@ -34,47 +35,47 @@ void requireOption(bool ok, const std::string& what) {
 void checkOptions(const ArenaGeneratorOptions& opt) {
   auto finite = [](double v) { return std::isfinite(v); };
   requireOption(finite(opt.width_m) && opt.width_m > 0.0 && finite(opt.height_m) && opt.height_m > 0.0,
-                "width_m, height_m: expected positive numbers, got " + formatDouble(opt.width_m) + ", " +
-                    formatDouble(opt.height_m));
+                "width_m, height_m: expected positive numbers, got " + formatNumber(opt.width_m) + ", " +
+                    formatNumber(opt.height_m));
   requireOption(finite(opt.wall_height_m) && opt.wall_height_m > 0.0,
-                "wall_height_m: expected a positive number, got " + formatDouble(opt.wall_height_m));
+                "wall_height_m: expected a positive number, got " + formatNumber(opt.wall_height_m));
   requireOption(opt.wall_reflectance >= 0.0 && opt.wall_reflectance <= 1.0,
                 "wall_reflectance: expected a reflectance in [0, 1], got " +
-                    formatDouble(opt.wall_reflectance));
+                    formatNumber(opt.wall_reflectance));
   requireOption(opt.min_obstacles >= 0 && opt.min_obstacles <= opt.max_obstacles,
                 "min_obstacles, max_obstacles: expected 0 <= min <= max, got " +
                     std::to_string(opt.min_obstacles) + ", " + std::to_string(opt.max_obstacles));
   requireOption(finite(opt.min_size_m) && finite(opt.max_size_m) && opt.min_size_m > 0.0 &&
                     opt.min_size_m <= opt.max_size_m,
-                "min_size_m, max_size_m: expected 0 < min <= max, got " + formatDouble(opt.min_size_m) +
-                    ", " + formatDouble(opt.max_size_m));
+                "min_size_m, max_size_m: expected 0 < min <= max, got " + formatNumber(opt.min_size_m) +
+                    ", " + formatNumber(opt.max_size_m));
   requireOption(finite(opt.min_height_m) && finite(opt.max_height_m) && opt.min_height_m > 0.0 &&
                     opt.min_height_m <= opt.max_height_m,
-                "min_height_m, max_height_m: expected 0 < min <= max, got " + formatDouble(opt.min_height_m) +
-                    ", " + formatDouble(opt.max_height_m));
+                "min_height_m, max_height_m: expected 0 < min <= max, got " + formatNumber(opt.min_height_m) +
+                    ", " + formatNumber(opt.max_height_m));
   requireOption(opt.min_reflectance >= 0.0 && opt.min_reflectance <= opt.max_reflectance &&
                     opt.max_reflectance <= 1.0,
                 "min_reflectance, max_reflectance: expected 0 <= min <= max <= 1, got " +
-                    formatDouble(opt.min_reflectance) + ", " + formatDouble(opt.max_reflectance));
+                    formatNumber(opt.min_reflectance) + ", " + formatNumber(opt.max_reflectance));
   requireOption(opt.patterned_fraction >= 0.0 && opt.patterned_fraction <= 1.0,
                 "patterned_fraction: expected a number in [0, 1], got " +
-                    formatDouble(opt.patterned_fraction));
+                    formatNumber(opt.patterned_fraction));
   requireOption(finite(opt.min_clearance_m) && opt.min_clearance_m >= 0.0,
-                "min_clearance_m: expected a non-negative number, got " + formatDouble(opt.min_clearance_m));
+                "min_clearance_m: expected a non-negative number, got " + formatNumber(opt.min_clearance_m));
   requireOption(finite(opt.start_free_radius_m) && opt.start_free_radius_m >= 0.0,
                 "start_free_radius_m: expected a non-negative number, got " +
-                    formatDouble(opt.start_free_radius_m));
+                    formatNumber(opt.start_free_radius_m));
   requireOption(finite(opt.start.x) && finite(opt.start.y) && finite(opt.start.theta),
                 "start: expected a finite pose");
   const double free_radius = std::max(opt.start_free_radius_m, kDefaultRobotRadius_m);
   requireOption(std::abs(opt.start.x) <= 0.5 * opt.width_m - free_radius &&
                     std::abs(opt.start.y) <= 0.5 * opt.height_m - free_radius,
-                "start: expected a position at least " + formatDouble(free_radius) +
+                "start: expected a position at least " + formatNumber(free_radius) +
                     " m inside the walls, got " + formatPoint(opt.start.position()));
   requireOption(opt.max_size_m + 2.0 * opt.min_clearance_m < std::min(opt.width_m, opt.height_m),
                 "max_size_m + 2 min_clearance_m: expected less than the arena's smaller side " +
-                    formatDouble(std::min(opt.width_m, opt.height_m)) + ", got " +
-                    formatDouble(opt.max_size_m + 2.0 * opt.min_clearance_m));
+                    formatNumber(std::min(opt.width_m, opt.height_m)) + ", got " +
+                    formatNumber(opt.max_size_m + 2.0 * opt.min_clearance_m));
 }
 
 // A convex polygon of 5 to 8 vertices around the origin: points on an ellipse with angular and radial

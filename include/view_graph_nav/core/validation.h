@@ -1,21 +1,16 @@
 // Shared checks for option structs and function arguments. Each throws InvalidArgument with a one-line
 // message naming where (the struct or function), the field, what was expected and the value found.
 //
-// Two phrasings exist in the code base and both are kept verbatim:
-//   require*: "<where>: <field>: expected a positive finite number, got <value>"   (option structs)
-//   mustBe*:  "<where>: <field> must be a positive finite number, got <value>"     (kinematics code)
-// Numbers are written by formatNumber.
+// One phrasing, the same as the YAML reader's (core/yaml_params.h):
+//   "<where>: <field>: expected a positive finite number, got <value>"
+// Numbers are written by formatNumber (core/number_format.h).
 #pragma once
 
 #include <string>
 
-namespace vgn {
+#include "view_graph_nav/core/number_format.h"
 
-// A number for a message: shortest %g-style text with up to 9 significant digits ("0.1", "1e-12",
-// "3.14159265", "nan", "inf", "-inf").
-std::string formatNumber(double value);
-// A number with `significant_digits` significant digits, %g style ("0.1235", "1.235e-05").
-std::string formatSignificant(double value, int significant_digits);
+namespace vgn {
 
 // Throws InvalidArgument("<where>: <field>: expected <expected>, got <got>").
 [[noreturn]] void throwExpected(const std::string& where, const std::string& field,
@@ -36,11 +31,7 @@ void requireAtLeast(const char* where, const char* field, double value, const ch
 // value >= minimum, else "<where>: <field>: expected at least <minimum>, got <value>".
 void requireAtLeast(const char* where, const char* field, int value, int minimum);
 
-// value finite and > 0, else "<where>: <field> must be a positive finite number, got <value>".
-void mustBePositive(const char* where, const char* field, double value);
-// value finite and >= 0, else "<where>: <field> must be a non-negative finite number, got <value>".
-void mustBeNonNegative(const char* where, const char* field, double value);
-// value finite, else "<where>: <field> must be finite, got <value>".
-void mustBeFinite(const char* where, const char* field, double value);
+// value finite, else "<where>: <field>: expected a finite number, got <value>".
+void requireFinite(const char* where, const char* field, double value);
 
 }  // namespace vgn
