@@ -14,7 +14,9 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/number_format.h"
 #include "view_graph_nav/core/random.h"
+#include "view_graph_nav/core/yaml_params.h"
 
 #include "arena_detail.h"
 
@@ -30,18 +32,8 @@ constexpr double kMinCornerSine = 1e-9;
 
 double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// Shortest decimal text that reads back to exactly the same double.
-std::string formatDouble(double v) {
-  char buf[40];
-  for (int precision = 15; precision <= 17; ++precision) {
-    std::snprintf(buf, sizeof(buf), "%.*g", precision, v);
-    if (std::strtod(buf, nullptr) == v) break;
-  }
-  return buf;
-}
-
 std::string formatPoint(const Eigen::Vector2d& p) {
-  return "(" + formatDouble(p.x()) + ", " + formatDouble(p.y()) + ")";
+  return "(" + formatNumber(p.x()) + ", " + formatNumber(p.y()) + ")";
 }
 
 double signedArea(const std::vector<Eigen::Vector2d>& v) {
@@ -182,27 +174,20 @@ std::string fileStem(const std::string& path) {
 // ------------------------------------------------------------------------------------------------
 // Validation shared by parseArena (which knows line numbers) and validateArena.
 
-[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& expected,
-                       const std::string& got, int line) {
-  std::string message = source + ": " + key + ": " + expected + ", got " + got;
-  if (line >= 0) message += " (line " + std::to_string(line + 1) + ")";
-  throw ConfigError(message);
-}
-
 void checkUnit(const std::string& source, const std::string& key, double value, int line = -1) {
   if (!(value >= 0.0 && value <= 1.0)) {
-    fail(source, key, "expected a reflectance in [0, 1]", formatDouble(value), line);
+    throwConfigError(source, key, "a number in [0, 1]", formatNumber(value), line);
   }
 }
 
 void checkPositive(const std::string& source, const std::string& key, double value, int line = -1) {
   if (!(std::isfinite(value) && value > 0.0)) {
-    fail(source, key, "expected a positive number", formatDouble(value), line);
+    throwConfigError(source, key, "a positive number", formatNumber(value), line);
   }
 }
 
 void checkFinite(const std::string& source, const std::string& key, double value, int line = -1) {
-  if (!std::isfinite(value)) fail(source, key, "expected a finite number", formatDouble(value), line);
+  if (!std::isfinite(value)) throwConfigError(source, key, "a finite number", formatNumber(value), line);
 }
 
 void checkSurface(const std::string& source, const std::string& key, const Surface& s, int line = -1) {
@@ -220,7 +205,7 @@ void validateImpl(const Arena& arena, const std::string& source, double robot_ra
                   const std::vector<int>& obstacle_lines, int start_line) {
   if (!(std::isfinite(robot_radius_m) && robot_radius_m >= 0.0)) {
     throw InvalidArgument("validateArena: robot_radius_m: expected a non-negative number, got " +
-                          formatDouble(robot_radius_m));
+                          formatNumber(robot_radius_m));
   }
   checkPositive(source, "size_m[0]", arena.width_m);
   checkPositive(source, "size_m[1]", arena.height_m);
@@ -237,7 +222,7 @@ void validateImpl(const Arena& arena, const std::string& source, double robot_ra
   for (std::size_t i = 0; i < arena.obstacles.size(); ++i) {
     const Obstacle& o = arena.obstacles[i];
     const std::string key = "obstacles[" + std::to_string(i) + "]";
-    const int line = i < obstacle_lines.size() ? obstacle_lines[i] : -1;
+    const int line = i < obstacle_lines.size() ? obstacle_lines[i] : -1;  // 1-based
     checkFinite(source, key + ".center_m[0]", o.center_m.x(), line);
     checkFinite(source, key + ".center_m[1]", o.center_m.y(), line);
     checkPositive(source, key + ".height_m", o.height_m, line);
@@ -252,7 +237,7 @@ void validateImpl(const Arena& arena, const std::string& source, double robot_ra
         checkFinite(source, key + ".yaw_rad", o.yaw_rad, line);
         const Obstacle expected = makeBoxObstacle(o.center_m, o.size_m, o.yaw_rad, o.height_m, o.surface);
         if (o.vertices_m != expected.vertices_m) {
-          fail(source, key + ".vertices_m", "expected the 4 box corners computed from centre, size and yaw",
+          throwConfigError(source, key + ".vertices_m", "the 4 box corners computed from centre, size and yaw",
                std::to_string(o.vertices_m.size()) + " other vertices", line);
         }
         break;
@@ -261,12 +246,12 @@ void validateImpl(const Arena& arena, const std::string& source, double robot_ra
         const std::string problem = polygonProblem(o.vertices_m);
         if (!problem.empty()) {
           const std::size_t split = problem.find(", got ");
-          fail(source, key + ".vertices_m", problem.substr(0, split), problem.substr(split + 6), line);
+          throwConfigError(source, key + ".vertices_m", problem.substr(9, split - 9), problem.substr(split + 6), line);
         }
         break;
       }
       default:
-        fail(source, key + ".type", "expected circle, box or polygon",
+        throwConfigError(source, key + ".type", "circle, box or polygon",
              std::to_string(static_cast<int>(o.shape)), line);
     }
     const auto extent = obstacleExtent(o);
@@ -275,24 +260,24 @@ void validateImpl(const Arena& arena, const std::string& source, double robot_ra
     if (lo.x() < -hw || hi.x() > hw || lo.y() < -hh || hi.y() > hh) {
       const Eigen::Vector2d worst(std::abs(lo.x()) > std::abs(hi.x()) ? lo.x() : hi.x(),
                                   std::abs(lo.y()) > std::abs(hi.y()) ? lo.y() : hi.y());
-      fail(source, key,
-           "expected an obstacle inside the walls (|x| <= " + formatDouble(0.5 * arena.width_m) +
-               ", |y| <= " + formatDouble(0.5 * arena.height_m) + ")",
+      throwConfigError(source, key,
+           "an obstacle inside the walls (|x| <= " + formatNumber(0.5 * arena.width_m) +
+               ", |y| <= " + formatNumber(0.5 * arena.height_m) + ")",
            "one reaching " + formatPoint(worst), line);
     }
   }
 
   const Eigen::Vector2d start = arena.start.position();
   if (!arena.containsWithMargin(start, robot_radius_m)) {
-    fail(source, "start",
-         "expected a position at least the robot radius " + formatDouble(robot_radius_m) +
+    throwConfigError(source, "start",
+         "a position at least the robot radius " + formatNumber(robot_radius_m) +
              " m inside the walls",
          formatPoint(start), start_line);
   }
   for (std::size_t i = 0; i < arena.obstacles.size(); ++i) {
     if (arena.obstacles[i].overlapsDisc(start, robot_radius_m)) {
-      fail(source, "start",
-           "expected a position whose robot disc (radius " + formatDouble(robot_radius_m) +
+      throwConfigError(source, "start",
+           "a position whose robot disc (radius " + formatNumber(robot_radius_m) +
                " m) is free of obstacles",
            formatPoint(start) + " overlapping obstacles[" + std::to_string(i) + "]", start_line);
     }

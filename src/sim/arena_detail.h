@@ -18,8 +18,6 @@ constexpr int kVersion = 1;
 constexpr int kMinPolygonVertices = 3;
 constexpr int kMaxPolygonVertices = 8;  // Box2D's b2_maxPolygonVertices
 
-// Shortest decimal text that reads back to exactly the same double.
-std::string formatDouble(double v);
 std::string formatPoint(const Eigen::Vector2d& p);
 
 double signedArea(const std::vector<Eigen::Vector2d>& v);
@@ -34,10 +32,8 @@ double obstacleGap(const Obstacle& a, const Obstacle& b);
 std::pair<Eigen::Vector2d, Eigen::Vector2d> obstacleExtent(const Obstacle& o);
 std::string fileStem(const std::string& path);
 
-// Throws ConfigError "SOURCE: KEY: EXPECTED, got GOT (line N)" (without the line when line < 0).
-[[noreturn]] void fail(const std::string& source, const std::string& key, const std::string& expected,
-                       const std::string& got, int line = -1);
-// The validation shared by parseArena (which knows line numbers) and validateArena.
+// The validation shared by parseArena (which knows the 1-based lines of the obstacles and the start;
+// -1 when unknown) and validateArena. Throws ConfigError as core/yaml_params.h's throwConfigError.
 void validateImpl(const Arena& arena, const std::string& source, double robot_radius_m,
                   const std::vector<int>& obstacle_lines, int start_line);
 

@@ -154,7 +154,7 @@ TEST(ArenaParse, RefusesWrongTypes) {
   EXPECT_CONTAINS(errorOf(variant("center_m: [0.5, 0.2]", "center_m: {x: 0.5}")),
                   "obstacles[0].center_m: expected a list of 2 numbers [x, y], got a map");
   EXPECT_CONTAINS(errorOf(variant("reflectance: 0.2}", "reflectance: true}")),
-                  "obstacles[0].reflectance: expected a reflectance in [0, 1], got 'true'");
+                  "obstacles[0].reflectance: expected a number in [0, 1], got 'true'");
   EXPECT_CONTAINS(errorOf(variant("x_m: 0.0", "x_m: [0.0]")),
                   "start.x_m: expected a finite number, got a list of 1 item");
   EXPECT_CONTAINS(errorOf(variant("[[0, -0.5], [0.1, -0.5]", "[[0, -0.5], 0.1")),
@@ -196,15 +196,15 @@ TEST(ArenaParse, RefusesNonFiniteAndOutOfRangeNumbers) {
                   "obstacles[2].height_m: expected a positive number");
   // Reflectances in [0, 1]; the borders are allowed.
   EXPECT_CONTAINS(errorOf(variant("reflectance: 0.9", "reflectance: 1.5")),
-                  "wall.reflectance: expected a reflectance in [0, 1], got '1.5'");
+                  "wall.reflectance: expected a number in [0, 1], got '1.5'");
   EXPECT_CONTAINS(errorOf(variant("reflectance: 0.2", "reflectance: -0.1")),
-                  "obstacles[0].reflectance: expected a reflectance in [0, 1]");
+                  "obstacles[0].reflectance: expected a number in [0, 1]");
   EXPECT_CONTAINS(errorOf(variant("name: small\n", "name: small\nfloor_reflectance: 2\n")),
-                  "floor_reflectance: expected a reflectance");
+                  "floor_reflectance: expected a number in [0, 1], got '2' (line 4)");
   EXPECT_CONTAINS(errorOf(variant("name: small\n", "name: small\nsky_reflectance: -1\n")),
-                  "sky_reflectance: expected a reflectance");
+                  "sky_reflectance: expected a number in [0, 1], got '-1' (line 4)");
   EXPECT_CONTAINS(errorOf(variant("[0.2, 0.8]", "[0.2, 1.01]")),
-                  "obstacles[1].pattern.reflectances[1]: expected a reflectance in [0, 1], got '1.01'");
+                  "obstacles[1].pattern.reflectances[1]: expected a number in [0, 1], got '1.01'");
   EXPECT_NO_THROW(parseArena(variant("reflectance: 0.9", "reflectance: 1"), "test.yaml"));
   EXPECT_NO_THROW(parseArena(variant("reflectance: 0.2", "reflectance: 0"), "test.yaml"));
 }
@@ -216,7 +216,7 @@ TEST(ArenaParse, RefusesBadSurfaces) {
   EXPECT_CONTAINS(errorOf(variant(", reflectance: 0.2}", "}")),
                   "obstacles[0]: expected exactly one of reflectance or pattern, got neither");
   EXPECT_CONTAINS(errorOf(variant("reflectances: [0.2, 0.8]", "reflectances: []")),
-                  "obstacles[1].pattern.reflectances: expected a non-empty list of reflectances in [0, 1], "
+                  "obstacles[1].pattern.reflectances: expected a non-empty list of numbers in [0, 1], "
                   "got an empty list");
   EXPECT_CONTAINS(errorOf(variant("reflectances: [0.2, 0.8]", "reflectances: 0.5")),
                   "obstacles[1].pattern.reflectances: expected a non-empty list");
@@ -234,17 +234,29 @@ TEST(ArenaParse, RefusesBadSurfaces) {
 TEST(ArenaParse, RefusesUnknownObstacleTypesAndUnknownKeys) {
   EXPECT_CONTAINS(errorOf(variant("type: circle", "type: cone")),
                   "obstacles[0].type: expected circle, box or polygon, got 'cone'");
+  // A misspelt required key: the missing key's message names the unread one.
   EXPECT_CONTAINS(errorOf(variant("radius_m: 0.05", "raduis_m: 0.05")),
-                  "obstacles[0].raduis_m: expected a known key");
-  EXPECT_CONTAINS(errorOf(variant("radius_m: 0.05", "raduis_m: 0.05")), "got an unknown key (line 8)");
+                  "test.yaml: obstacles[0].radius_m: expected a positive number, got nothing (missing key; "
+                  "misspelt as 'raduis_m' (line 8)?) (line 8)");
+  // A misspelt optional key is refused once the map is read.
+  EXPECT_CONTAINS(errorOf(variant("yaw_rad: 0.3", "yaw_rda: 0.3")),
+                  "test.yaml: obstacles[1].yaw_rda: expected a known key (center_m, height_m, pattern, reflectance, "
+                  "size_m, type, yaw_rad), got an unknown key (line 9)");
   // A key of another shape is unknown for this one.
   EXPECT_CONTAINS(errorOf(variant("radius_m: 0.05", "radius_m: 0.05, yaw_rad: 0")),
                   "obstacles[0].yaw_rad: expected a known key");
   EXPECT_CONTAINS(errorOf(variant("obstacles:", "obstacle:")), "obstacle: expected a known key");
-  EXPECT_CONTAINS(errorOf(variant("height_m: 0.3", "heigth_m: 0.3")), "wall.heigth_m: expected a known key");
-  EXPECT_CONTAINS(errorOf(variant("theta_rad", "yaw_rad")), "start.yaw_rad: expected a known key");
+  EXPECT_CONTAINS(errorOf(variant("height_m: 0.3", "heigth_m: 0.3")),
+                  "wall.height_m: expected a positive number, got nothing (missing key; misspelt as 'heigth_m' (line 5)?) (line 5)");
+  // No hint when no unread key is close to the missing one; the unread key is refused once the rest is read.
+  EXPECT_CONTAINS(errorOf(variant("theta_rad", "yaw_rad")),
+                  "start.theta_rad: expected a finite number, got nothing (missing key) (line 6)");
+  EXPECT_CONTAINS(errorOf(variant("x_m: 0.0, ", "x_m: 0.0, colour: 1, ")),
+                  "start.colour: expected a known key (theta_rad, x_m, y_m), got an unknown key (line 6)");
   EXPECT_CONTAINS(errorOf(variant("reflectances:", "reflectance:")),
-                  "obstacles[1].pattern.reflectance: expected a known key");
+                  "obstacles[1].pattern.reflectances: expected a non-empty list of numbers in [0, 1], got nothing "
+                  "(missing key; misspelt as 'reflectance' (line 10)?)");
+  EXPECT_CONTAINS(errorOf(variant("name: small", "nmae: small")), "test.yaml: nmae: expected a known key (");
   EXPECT_CONTAINS(errorOf(variant("name: small\n", "name: small\nname: other\n")),
                   "name: expected each key once, got a duplicate key");
 }
