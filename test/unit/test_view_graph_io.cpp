@@ -85,22 +85,6 @@ class ViewGraphIoTest : public ::testing::Test {
   const std::string good_ = viewGraphToString(richGraph());
 };
 
-TEST(FormatDoubleExactTest, ShortestAndExact) {
-  EXPECT_EQ(formatDoubleExact(0.1), "0.1");
-  EXPECT_EQ(formatDoubleExact(255.0), "255");
-  EXPECT_EQ(formatDoubleExact(-0.0), "-0");
-  EXPECT_EQ(formatDoubleExact(1e-300), "1e-300");
-  const double values[] = {1.0 / 3.0, kPi, -kPi / 3, 4.9e-324, std::numeric_limits<double>::max(),
-                           std::numeric_limits<double>::min(), 123456789.123456789, -2.5e-7};
-  for (double v : values) {
-    const std::string text = formatDoubleExact(v);
-    EXPECT_EQ(std::strtod(text.c_str(), nullptr), v) << text;
-    EXPECT_LE(text.size(), 24u);
-  }
-  EXPECT_THROW(formatDoubleExact(std::numeric_limits<double>::quiet_NaN()), InvalidArgument);
-  EXPECT_THROW(formatDoubleExact(std::numeric_limits<double>::infinity()), InvalidArgument);
-}
-
 TEST_F(ViewGraphIoTest, StringRoundTripIsExact) {
   const ViewGraph g = richGraph();
   const ViewGraph back = viewGraphFromString(good_, "mem");
@@ -161,54 +145,60 @@ TEST_F(ViewGraphIoTest, LoadNamesTheFile) {
     loadViewGraph(path);
     FAIL() << "accepted";
   } catch (const ConfigError& e) {
-    EXPECT_EQ(std::string(e.what()).rfind(path + ": version: unsupported version 7", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind(path + ": version: expected 1 (the version this build reads), got '7' (line 2)", 0), 0u) << e.what();
   }
   EXPECT_THROW(loadViewGraph((folder_ / "missing.yaml").string()), IoError);
 }
 
 TEST_F(ViewGraphIoTest, RefusesForeignFiles) {
   expectRefused(replaceOnce(good_, "format: view_graph_nav/view_graph", "format: other/thing"),
-                "not a view graph file: expected 'view_graph_nav/view_graph', got 'other/thing'");
-  expectRefused(replaceOnce(good_, "format: view_graph_nav/view_graph\n", ""), "no 'format' key");
-  expectRefused("- 1\n- 2\n", "not a view graph file");
-  expectRefused("", "not a view graph file");
-  expectRefused("arena:\n  size: 3\n", "no 'format' key");
+                "bad.yaml: format: expected view_graph_nav/view_graph (a view graph file), got 'other/thing' (line 1)");
+  expectRefused(replaceOnce(good_, "format: view_graph_nav/view_graph\n", ""),
+                "format: expected view_graph_nav/view_graph (a view graph file), got nothing (missing key) (line 1)");
+  expectRefused("- 1\n- 2\n",
+                "bad.yaml: (document): expected a view graph file (a map with format: view_graph_nav/view_graph), got "
+                "a list of 2 items (line 1)");
+  expectRefused("", "(document): expected a view graph file");
+  expectRefused("arena:\n  size: 3\n", "format: expected view_graph_nav/view_graph (a view graph file), got nothing");
   expectRefused(replaceOnce(good_, "version: 1", "version: 2"),
-                "unsupported version 2 (this build reads version 1)");
-  expectRefused(replaceOnce(good_, "version: 1", "version: one"), "version: expected an integer, got 'one'");
-  expectRefused(replaceOnce(good_, "version: 1\n", ""), "missing key 'version'");
-  expectRefused("format: view_graph_nav/view_graph\nversion: 1\nnodes: [\n", "YAML syntax error");
+                "version: expected 1 (the version this build reads), got '2' (line 2)");
+  expectRefused(replaceOnce(good_, "version: 1", "version: one"), "version: expected 1 (the version this build reads), got 'one'");
+  expectRefused(replaceOnce(good_, "version: 1\n", ""), "version: expected 1 (the version this build reads), got nothing (missing key)");
+  expectRefused("format: view_graph_nav/view_graph\nversion: 1\nnodes: [\n",
+                "bad.yaml: (document): expected valid YAML, got a syntax error");
 }
 
 TEST_F(ViewGraphIoTest, RefusesTruncatedFiles) {
   // Cut in the middle of a line: a flow collection is left open.
   const std::size_t mid = good_.find("odometry_covariance", good_.find("id: 1"));
-  expectRefused(good_.substr(0, mid), "YAML syntax error");
+  expectRefused(good_.substr(0, mid), "(document): expected valid YAML, got a syntax error");
   // Cut at a line boundary inside the last list: the counts disagree.
   const std::size_t last_line = good_.rfind("  - {from: 2, to: 3");
-  expectRefused(good_.substr(0, last_line), "headings: the file lists 1 items but counts.headings is 2");
+  expectRefused(good_.substr(0, last_line), "headings: expected 2 items as counts.headings says (truncated or edited file?), got 1");
   // Cut before whole sections.
-  expectRefused(good_.substr(0, good_.find("\ntriplets:") + 1), "missing key 'triplets'");
-  expectRefused(good_.substr(0, good_.find("\nnodes:") + 1), "missing key 'nodes'");
+  expectRefused(good_.substr(0, good_.find("\ntriplets:") + 1), "triplets: expected a list, got nothing (missing key) (line 1)");
+  expectRefused(good_.substr(0, good_.find("\nnodes:") + 1), "nodes: expected a list, got nothing (missing key)");
 }
 
 TEST_F(ViewGraphIoTest, RefusesMissingUnknownAndMistypedKeys) {
-  expectRefused(replaceOnce(good_, "snapshot_pixels: 6\n", ""), "(top level): missing key 'snapshot_pixels'");
-  expectRefused(good_ + "extra: 1\n", "(top level): unknown key 'extra'");
-  expectRefused(replaceOnce(good_, ", variance_rad2: 0.001", ""), "headings[0]: missing key 'variance_rad2'");
-  expectRefused(replaceOnce(good_, "{id: 2,", "{id: 2, colour: red,"), "nodes[2]: unknown key 'colour'");
-  expectRefused(replaceOnce(good_, "{id: 2,", "{id: 2, id: 2,"), "nodes[2]");
+  expectRefused(replaceOnce(good_, "snapshot_pixels: 6\n", ""), "snapshot_pixels: expected an integer >= 0, got nothing (missing key) (line 1)");
+  expectRefused(good_ + "extra: 1\n", "extra: expected a known key (counts, edges, format, headings, nodes, pose_relations, "
+                "snapshot_pixels, triplets, version), got an unknown key");
+  expectRefused(replaceOnce(good_, ", variance_rad2: 0.001", ""), "headings[0].variance_rad2: expected a finite number, got nothing (missing key)");
+  expectRefused(replaceOnce(good_, "{id: 2,", "{id: 2, colour: red,"), "nodes[2].colour: expected a known key (dead_end_bearings_rad, id, odometry_covariance, "
+                "odometry_pose, pose, snapshot), got an unknown key");
+  expectRefused(replaceOnce(good_, "{id: 2,", "{id: 2, id: 2,"), "nodes[2].id: expected each key once, got a duplicate key");
   expectRefused(replaceOnce(good_, "pose: [0, 0, 0]", "pose: flat"),
-                "nodes[0].pose: expected a list of numbers");
+                "nodes[0].pose: expected a list of 3 numbers, got 'flat'");
   expectRefused(replaceOnce(good_, "pose: [0, 0, 0]", "pose: [0, 0]"),
-                "nodes[0].pose: expected a list of 3 numbers");
+                "nodes[0].pose: expected a list of 3 numbers, got a list of 2 items");
   expectRefused(replaceOnce(good_, "pose: [0, 0, 0]", "pose: [0, zero, 0]"),
-                "nodes[0].pose[1]: expected a number, got 'zero'");
+                "nodes[0].pose[1]: expected a finite number, got 'zero'");
   expectRefused(replaceOnce(good_, "pose: [0, 0, 0]", "pose: [0, [1], 0]"),
-                "nodes[0].pose[1]: expected a number");
+                "nodes[0].pose[1]: expected a finite number, got a list of 1 item");
   expectRefused(replaceOnce(good_, "x_j: [0.1, 0.2]", "x_j: {a: 1}"), "triplets[0].x_j: expected a list");
   expectRefused(replaceOnce(good_, "counts: {nodes: 4,", "counts: {nodes: four,"), "counts.nodes");
-  expectRefused(replaceOnce(good_, "edges: 3, ", ""), "counts: missing key 'edges'");
+  expectRefused(replaceOnce(good_, "edges: 3, ", ""), "counts.edges: expected an integer >= 0, got nothing (missing key)");
   expectRefused(replaceOnce(good_, "{id: 1,", "{id: 7,"), "nodes[1].id: expected 1");
   expectRefused(replaceOnce(good_, "{id: 1,", "{id: 1.5,"), "nodes[1].id: expected an integer");
   expectRefused(replaceOnce(good_, "[2, 3, non_traversable]", "[2, 3, maybe]"),
@@ -229,28 +219,28 @@ TEST_F(ViewGraphIoTest, RefusesNonFiniteNumbers) {
 TEST_F(ViewGraphIoTest, RefusesInconsistentContent) {
   // Unknown node ids.
   expectRefused(replaceOnce(good_, "[2, 3, non_traversable]", "[2, 9, non_traversable]"),
-                "edges[0][1]: unknown node id 9 (the file has 4 nodes)");
+                "edges[0][1]: expected the id of one of the 4 nodes of the file, got 9");
   expectRefused(replaceOnce(good_, "{from: 0, to: 1, delta:", "{from: 0, to: 4, delta:"),
-                "pose_relations[0].to: unknown node id 4");
+                "pose_relations[0].to: expected the id of one of the 4 nodes of the file, got 4");
   expectRefused(replaceOnce(good_, "{i: 0, j: 1, k: 2,", "{i: -1, j: 1, k: 2,"),
-                "triplets[0].i: unknown node id -1");
+                "triplets[0].i: expected the id of one of the 4 nodes of the file, got -1");
   expectRefused(replaceOnce(good_, "{from: 2, to: 3,", "{from: 2, to: 30,"),
-                "headings[1].to: unknown node id 30");
+                "headings[1].to: expected the id of one of the 4 nodes of the file, got 30");
   // Self and duplicate edges.
   expectRefused(replaceOnce(good_, "[2, 3, non_traversable]", "[3, 3, non_traversable]"),
-                "edges[0]: self edge 3-3");
+                "edges[0]: expected two different nodes, got the self edge 3-3");
   expectRefused(replaceOnce(good_, "[2, 3, non_traversable]", "[1, 0, non_traversable]"),
-                "duplicate edge 0-1 (also edges[0])");
+                "expected each edge once, got the duplicate edge 0-1 (also edges[0])");
   // A measurement whose edge is missing from the list (the count is adjusted so only that is wrong).
   std::string no_edge = replaceOnce(good_, "  - [2, 3, non_traversable]\n", "");
   no_edge = replaceOnce(no_edge, "edges: 3,", "edges: 2,");
   expectRefused(replaceOnce(no_edge, "{from: 0, to: 1, delta:", "{from: 3, to: 2, delta:"),
-                "pose_relations[0]: edge 2-3 of the measurement is not listed in edges");
+                "pose_relations[0]: expected a measurement along a listed edge, got the edge 2-3, which edges does not list");
   // Measurements refused by the ViewGraph API.
   expectRefused(replaceOnce(good_, "{from: 0, to: 1, delta:", "{from: 1, to: 1, delta:"),
-                "pose_relations[0]: ViewGraph::addPoseRelation(1 -> 1)");
+                "pose_relations[0]: expected an item the view graph accepts, got ViewGraph::addPoseRelation(1 -> 1)");
   expectRefused(replaceOnce(good_, "variance_rad2: 0.001", "variance_rad2: 0"),
-                "headings[0]: ViewGraph::addHeading");
+                "headings[0]: expected an item the view graph accepts, got ViewGraph::addHeading");
   expectRefused(replaceOnce(good_, "{i: 0, j: 1, k: 2,", "{i: 0, j: 0, k: 2,"), "triplets[0]");
 }
 
@@ -259,13 +249,13 @@ TEST_F(ViewGraphIoTest, RefusesBadCovariances) {
   const std::string rel = "covariance: [0.04, 0.01, 0, 0.01,";
   ASSERT_NE(good_.find(rel), std::string::npos);
   expectRefused(replaceOnce(good_, rel, "covariance: [0.04, 0.02, 0, 0.01,"),
-                "pose_relations[0]: ViewGraph::addPoseRelation(0 -> 1): covariance is not symmetric");
+                "pose_relations[0]: expected an item the view graph accepts, got ViewGraph::addPoseRelation(0 -> 1): covariance is not symmetric");
   // Negative-definite triplet covariance.
   const std::size_t at = good_.find("covariance: [0.01,", good_.find("\ntriplets:"));
   ASSERT_NE(at, std::string::npos);
   std::string negative = good_;
   negative.replace(at, std::string("covariance: [0.01,").size(), "covariance: [-0.01,");
-  expectRefused(negative, "triplets[0]: ViewGraph::addTriplet(0, 1, 2): covariance is not positive-definite");
+  expectRefused(negative, "triplets[0]: expected an item the view graph accepts, got ViewGraph::addTriplet(0, 1, 2): covariance is not positive-definite");
   // Wrong size.
   expectRefused(replaceOnce(good_, rel, "covariance: [0.01,"),
                 "pose_relations[0].covariance: expected a list of 9");
@@ -274,25 +264,25 @@ TEST_F(ViewGraphIoTest, RefusesBadCovariances) {
   const std::string zero9 = "odometry_covariance: [0, 0, 0, 0, 0, 0, 0, 0, 0]";
   odometry = replaceOnce(odometry, zero9, "odometry_covariance: [0, 1, 0, 1, 0, 0, 0, 0, 0]");
   expectRefused(odometry,
-                "nodes[0]: ViewGraph::addNode(node 0): odometry covariance is not positive semi-definite");
+                "nodes[0]: expected an item the view graph accepts, got ViewGraph::addNode(node 0): odometry covariance is not positive semi-definite");
 }
 
 TEST_F(ViewGraphIoTest, RefusesInconsistentSnapshots) {
   const std::string first = "snapshot: [0, 36.42857142857143,";
   ASSERT_NE(good_.find(first), std::string::npos);
   expectRefused(replaceOnce(good_, first, "snapshot: [36.42857142857143,"),
-                "nodes[0].snapshot: has 5 pixels but snapshot_pixels is 6");
+                "nodes[0].snapshot: expected 6 pixels (snapshot_pixels), got 5");
   expectRefused(replaceOnce(good_, "snapshot_pixels: 6", "snapshot_pixels: 5"),
-                "nodes[0].snapshot: has 6 pixels but snapshot_pixels is 5");
+                "nodes[0].snapshot: expected 5 pixels (snapshot_pixels), got 6");
   expectRefused(replaceOnce(good_, "snapshot_pixels: 6", "snapshot_pixels: -6"),
-                "snapshot_pixels: expected an integer in");
+                "snapshot_pixels: expected an integer >= 0, got '-6'");
   // snapshot_pixels without any snapshot.
   ViewGraph plain;
   plain.addNode(Snapshot{}, {});
   const std::string text = viewGraphToString(plain);
-  expectRefused(replaceOnce(text, "snapshot_pixels: 0", "snapshot_pixels: 4"), "no node has a snapshot");
+  expectRefused(replaceOnce(text, "snapshot_pixels: 0", "snapshot_pixels: 4"), "snapshot_pixels: expected 0 (no node has a snapshot), got 4");
   expectRefused(replaceOnce(good_, "182.14285714285714]", "182.14285714285714, 1]"),
-                "nodes[0].snapshot: has 7 pixels");
+                "nodes[0].snapshot: expected 6 pixels (snapshot_pixels), got 7");
 }
 
 }  // namespace

@@ -34,10 +34,11 @@ constexpr int kViewGraphFormatVersion = 1;
 // The file text of a graph.
 std::string viewGraphToString(const ViewGraph& graph);
 // Parses and validates a file text; the graph is built through the ViewGraph API so its validation
-// applies. Throws ConfigError "SOURCE: KEY: what is wrong" on a syntax error, a foreign format string,
-// an unsupported version, a missing/unknown key, a value of the wrong type, a non-finite number, a count
-// that does not match (truncated file), an unknown node id, a self or duplicate edge, a measurement whose
-// edge is not listed, a non-SPD covariance, or a snapshot whose length is not snapshot_pixels.
+// applies. Throws ConfigError "SOURCE: KEY: expected WHAT, got VALUE (line N)" (core/yaml_params.h) on
+// a syntax error, a foreign format string, an unsupported version, a missing, unknown or duplicate key,
+// a value of the wrong type, a non-finite number, a count that does not match (truncated file), an
+// unknown node id, a self or duplicate edge, a measurement whose edge is not listed, a non-SPD
+// covariance, or a snapshot whose length is not snapshot_pixels.
 ViewGraph viewGraphFromString(const std::string& text, const std::string& source = "<string>");
 
 // Writes the graph atomically (writeFileAtomically). Throws IoError on failure.
@@ -45,8 +46,5 @@ void saveViewGraph(const ViewGraph& graph, const std::string& path);
 // Reads and validates a file (see viewGraphFromString; messages name the path). Throws IoError when
 // the file cannot be read.
 ViewGraph loadViewGraph(const std::string& path);
-
-// The shortest decimal text that parses back to exactly `value` (finite values only).
-std::string formatDoubleExact(double value);
 
 }  // namespace vgn
