@@ -490,7 +490,7 @@ void parseReconstructionOptions(const YamlReader& r, ReconstructionOptions* opti
   e.odometry_noise_fraction = r.nonNegativeDouble("odometry_noise_fraction", e.odometry_noise_fraction);
   e.landmark_radius_m = r.positiveDouble("landmark_radius_m", e.landmark_radius_m);
   e.max_link_distance_m = r.positiveDouble("max_link_distance_m", e.max_link_distance_m);
-  if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &e.integrator);
+  if (r.has("motion_model")) parseMotionModelSection(r.child("motion_model"), &e.integrator);
   rethrowAsConfigError(r.source(), [&] { e.validate(); });
 }
 

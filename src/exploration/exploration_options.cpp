@@ -71,12 +71,6 @@ void ExplorationOptions::validate() const {
 }
 
 ExplorationOptions parseExplorationOptions(const YamlReader& r) {
-  r.rejectUnknownKeys({"min_node_distance_m", "max_node_distance_m", "dissimilarity_threshold", "turn_after_node_deg",
-                       "extendable_angle_deg", "min_leg_gap_deg", "max_extensions_per_node",
-                       "recognition_similarity", "recognition_margin", "min_recognition_distance_m",
-                       "focus_mahalanobis2", "focus_base_radius_m", "localize_similarity", "max_localize_attempts",
-                       "optimize_every_nodes", "optimize_method", "escape_distance_m", "max_record_proximity", "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
-                       "refine_angle_deg", "heading_offset_stddev_deg", "max_nodes", "max_time_s"});
   ExplorationOptions o;
   o.min_node_distance_m = r.optionalDouble("min_node_distance_m", o.min_node_distance_m);
   o.max_node_distance_m = r.optionalDouble("max_node_distance_m", o.max_node_distance_m);
@@ -109,6 +103,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   }
   o.max_nodes = r.optionalInt("max_nodes", o.max_nodes);
   o.max_time_s = r.optionalDouble("max_time_s", o.max_time_s);
+  r.finish();
   try {
     o.validate();
   } catch (const InvalidArgument& e) {

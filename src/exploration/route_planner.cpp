@@ -56,9 +56,6 @@ void RoutePlannerOptions::validate() const {
 }
 
 RoutePlannerOptions parseRoutePlannerOptions(const YamlReader& r) {
-  r.rejectUnknownKeys({"max_shortcut_distance_m", "shortcut_links", "leg_variance_per_m_m2", "leg_variance_per_m2",
-                       "variance_weight_per_m", "max_goal_distance_m", "max_replans", "failed_leg_sector_deg", "max_localize_attempts",
-                       "localize_similarity", "localize_radius_m", "localize_mahalanobis2"});
   RoutePlannerOptions o;
   o.max_shortcut_distance_m = r.positiveDouble("max_shortcut_distance_m", o.max_shortcut_distance_m);
   o.shortcut_links = r.optionalString("shortcut_links", o.shortcut_links);
@@ -72,6 +69,7 @@ RoutePlannerOptions parseRoutePlannerOptions(const YamlReader& r) {
   o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
   o.localize_radius_m = r.positiveDouble("localize_radius_m", o.localize_radius_m);
   o.localize_mahalanobis2 = r.nonNegativeDouble("localize_mahalanobis2", o.localize_mahalanobis2);
+  r.finish();
   rethrowAsConfigError(r.source(), [&] { o.validate(); });
   return o;
 }

@@ -341,9 +341,6 @@ VelocityCommand CombinedHoming::processSnapshot(double t_s, const Pose2& odom_po
 }
 
 void parseCombinedHomingOptions(const YamlReader& c, CombinedHomingOptions* options) {
-  c.rejectUnknownKeys({"landmark_distance_m", "step_gain", "max_step_m", "success_distance_ratio",
-                       "success_iterations", "max_iterations", "max_avoidance_episodes", "settle_s",
-                       "snapshot_timeout_s"});
   CombinedHomingOptions& h = *options;
   h.landmark_distance_m = c.positiveDouble("landmark_distance_m", h.landmark_distance_m);
   h.step_gain = c.positiveDouble("step_gain", h.step_gain);
@@ -354,6 +351,7 @@ void parseCombinedHomingOptions(const YamlReader& c, CombinedHomingOptions* opti
   h.max_avoidance_episodes = c.positiveInt("max_avoidance_episodes", h.max_avoidance_episodes);
   h.settle_s = c.nonNegativeDouble("settle_s", h.settle_s);
   h.snapshot_timeout_s = c.positiveDouble("snapshot_timeout_s", h.snapshot_timeout_s);
+  c.finish();
 }
 
 HomingControllerOptions parseHomingControllerOptions(const YamlReader& r) {
@@ -368,7 +366,7 @@ HomingControllerOptions parseHomingControllerOptions(const YamlReader& r) {
   if (r.has("homing")) parseCombinedHomingOptions(r.child("homing"), &h);
   if (r.has("move")) parsePolarMoveOptions(r.child("move"), &h.move);
   if (r.has("avoidance")) parseObstacleAvoidanceOptions(r.child("avoidance"), &h.avoidance);
-  if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &h.relative_integrator);
+  if (r.has("motion_model")) parseMotionModelSection(r.child("motion_model"), &h.relative_integrator);
   rethrowAsConfigError(r.source(), [&] {
     o.warping.validate();
     h.validate();

@@ -244,9 +244,9 @@ VelocityCommand ObstacleAvoidance::subsume(double t_s, const IrReadings& ir,
 void ObstacleAvoidance::abort() { phase_ = Phase::kIdle; }
 
 void parseObstacleAvoidanceOptions(const YamlReader& a, ObstacleAvoidanceOptions* options) {
-  a.rejectUnknownKeys({"trigger_threshold", "clear_threshold"});
   options->trigger_threshold = a.positiveDouble("trigger_threshold", options->trigger_threshold);
   options->clear_threshold = a.positiveDouble("clear_threshold", options->clear_threshold);
+  a.finish();
 }
 
 }  // namespace vgn

@@ -41,8 +41,8 @@ OdometryIncrement segmentIncrement(const Pose2& start, const Pose2& end) {
 
 void PathIntegratorOptions::validate() const {
   model.validate();
-  mustBePositive("PathIntegratorOptions", "segment_length_m", segment_length_m);
-  mustBePositive("PathIntegratorOptions", "segment_angle_rad", segment_angle_rad);
+  requirePositive("PathIntegratorOptions", "segment_length_m", segment_length_m);
+  requirePositive("PathIntegratorOptions", "segment_angle_rad", segment_angle_rad);
   // A segment's net turn is wrapped to (−π, π]; a longer segment could alias a full turn to none.
   if (segment_angle_rad > kPi) {
     throw InvalidArgument("PathIntegratorOptions: segment_angle_rad must be at most pi, got " +
@@ -128,6 +128,11 @@ void parseMotionModelKeys(const YamlReader& r, PathIntegratorOptions* integrator
   integrator->segment_length_m = r.positiveDouble("segment_length_m", integrator->segment_length_m);
   integrator->segment_angle_rad =
       degToRad(r.positiveDouble("segment_angle_deg", radToDeg(integrator->segment_angle_rad)));
+}
+
+void parseMotionModelSection(const YamlReader& section, PathIntegratorOptions* integrator) {
+  parseMotionModelKeys(section, integrator);
+  section.markAllRead();
 }
 
 }  // namespace vgn

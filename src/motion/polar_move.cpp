@@ -141,10 +141,10 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
 }
 
 void parsePolarMoveOptions(const YamlReader& m, PolarMoveOptions* options) {
-  m.rejectUnknownKeys({"drive_speed_m_per_s", "max_turn_speed_rad_per_s", "obstacle_threshold"});
   options->drive_speed_m_per_s = m.positiveDouble("drive_speed_m_per_s", options->drive_speed_m_per_s);
   options->max_turn_speed_rad_per_s = m.positiveDouble("max_turn_speed_rad_per_s", options->max_turn_speed_rad_per_s);
   options->obstacle_threshold = m.positiveDouble("obstacle_threshold", options->obstacle_threshold);
+  m.finish();
 }
 
 }  // namespace vgn

@@ -44,12 +44,12 @@ void validateSection(const Options& options, const std::string& source, const st
 
 void DiffDriveGeometry::validate() const {
   const char* where = "DiffDriveGeometry";
-  mustBePositive(where, "body_radius_m", body_radius_m);
-  mustBePositive(where, "wheel_base_m", wheel_base_m);
-  mustBePositive(where, "wheel_radius_m", wheel_radius_m);
-  mustBePositive(where, "ticks_per_m", ticks_per_m);
-  mustBePositive(where, "max_wheel_speed_m_per_s", max_wheel_speed_m_per_s);
-  mustBePositive(where, "max_wheel_accel_m_per_s2", max_wheel_accel_m_per_s2);
+  requirePositive(where, "body_radius_m", body_radius_m);
+  requirePositive(where, "wheel_base_m", wheel_base_m);
+  requirePositive(where, "wheel_radius_m", wheel_radius_m);
+  requirePositive(where, "ticks_per_m", ticks_per_m);
+  requirePositive(where, "max_wheel_speed_m_per_s", max_wheel_speed_m_per_s);
+  requirePositive(where, "max_wheel_accel_m_per_s2", max_wheel_accel_m_per_s2);
 }
 
 void EncoderOptions::validate() const {
@@ -151,7 +151,6 @@ void CameraOptions::validate() const {
 
 RobotDescription parseRobotDescription(const YAML::Node& node, const std::string& source) {
   const YamlReader top(node, source);
-  top.rejectUnknownKeys({"format", "version", "drive", "encoders", "ir", "camera"});
   if (top.requiredString("format") != "view_graph_nav/robot") {
     top.fail("format", "'view_graph_nav/robot'", "'" + top.requiredString("format") + "'");
   }
@@ -160,8 +159,6 @@ RobotDescription parseRobotDescription(const YAML::Node& node, const std::string
   RobotDescription robot;
   if (top.has("drive")) {
     const YamlReader r = top.child("drive");
-    r.rejectUnknownKeys({"body_radius_m", "wheel_base_m", "wheel_radius_m", "ticks_per_m",
-                         "max_wheel_speed_m_per_s", "max_wheel_accel_m_per_s2"});
     DiffDriveGeometry& d = robot.drive;
     d.body_radius_m = r.positiveDouble("body_radius_m", d.body_radius_m);
     d.wheel_base_m = r.positiveDouble("wheel_base_m", d.wheel_base_m);
@@ -169,24 +166,23 @@ RobotDescription parseRobotDescription(const YAML::Node& node, const std::string
     d.ticks_per_m = r.positiveDouble("ticks_per_m", d.ticks_per_m);
     d.max_wheel_speed_m_per_s = r.positiveDouble("max_wheel_speed_m_per_s", d.max_wheel_speed_m_per_s);
     d.max_wheel_accel_m_per_s2 = r.positiveDouble("max_wheel_accel_m_per_s2", d.max_wheel_accel_m_per_s2);
+    r.finish();
   }
   validateSection(robot.drive, source, "drive");
 
   robot.encoders.ticks_per_m = robot.drive.ticks_per_m;
   if (top.has("encoders")) {
     const YamlReader r = top.child("encoders");
-    r.rejectUnknownKeys({"left_scale_error", "right_scale_error", "random_variance_per_m"});
     EncoderOptions& e = robot.encoders;
     e.left_scale_error = r.optionalDouble("left_scale_error", e.left_scale_error);
     e.right_scale_error = r.optionalDouble("right_scale_error", e.right_scale_error);
     e.random_variance_per_m = r.nonNegativeDouble("random_variance_per_m", e.random_variance_per_m);
+    r.finish();
   }
   validateSection(robot.encoders, source, "encoders");
 
   if (top.has("ir")) {
     const YamlReader r = top.child("ir");
-    r.rejectUnknownKeys({"max_range_m", "aperture_deg", "rays", "exponent", "min_gain", "noise_fraction",
-                         "max_value", "sensors"});
     IrOptions& ir = robot.ir;
     ir.max_range_m = r.positiveDouble("max_range_m", ir.max_range_m);
     ir.aperture_rad = degToRad(r.nonNegativeDouble("aperture_deg", radToDeg(ir.aperture_rad)));
@@ -196,24 +192,20 @@ RobotDescription parseRobotDescription(const YAML::Node& node, const std::string
     ir.noise_fraction = r.nonNegativeDouble("noise_fraction", ir.noise_fraction);
     ir.max_value = r.positiveInt("max_value", ir.max_value);
     if (r.has("sensors")) {
-      const YAML::Node list = r.node()["sensors"];
-      if (!list.IsSequence() || list.size() == 0) r.fail("sensors", "a non-empty list of [x_m, y_m, bearing_deg]");
+      const YamlList list = r.list("sensors", "a non-empty list of [x_m, y_m, bearing_deg]", 1);
       ir.sensors.clear();
       for (std::size_t i = 0; i < list.size(); ++i) {
-        YAML::Node wrapper;
-        wrapper["v"] = list[i];
-        const YamlReader item(wrapper, source, r.keyName("sensors[" + std::to_string(i) + "]"));
-        const std::vector<double> v = item.doubleList("v", 3);
+        const std::vector<double> v = list.list(i, "a list of 3 numbers [x_m, y_m, bearing_deg]", 3, 3)
+                                          .numbers(YamlRange::kFinite);
         ir.sensors.push_back({v[0], v[1], degToRad(v[2])});
       }
     }
+    r.finish();
   }
   validateSection(robot.ir, source, "ir");
 
   if (top.has("camera")) {
     const YamlReader r = top.child("camera");
-    r.rejectUnknownKeys({"pixels", "azimuth_subrays", "elevation_samples", "height_m", "elevation_min_deg",
-                         "elevation_max_deg", "blind_spot_width_deg", "blind_spot_center_deg", "noise_stddev"});
     CameraOptions& c = robot.camera;
     c.pixels = r.positiveInt("pixels", c.pixels);
     c.azimuth_subrays = r.positiveInt("azimuth_subrays", c.azimuth_subrays);
@@ -224,8 +216,10 @@ RobotDescription parseRobotDescription(const YAML::Node& node, const std::string
     c.blind_spot_width_rad = degToRad(r.nonNegativeDouble("blind_spot_width_deg", radToDeg(c.blind_spot_width_rad)));
     c.blind_spot_center_rad = degToRad(r.optionalDouble("blind_spot_center_deg", radToDeg(c.blind_spot_center_rad)));
     c.noise_stddev = r.nonNegativeDouble("noise_stddev", c.noise_stddev);
+    r.finish();
   }
   validateSection(robot.camera, source, "camera");
+  top.finish();
   return robot;
 }
 

@@ -7,10 +7,7 @@ namespace vgn {
 
 ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"arena_file", "robot_file", "step_s", "real_time_factor", "seed",
-                                    "encoder_rate_hz", "ir_rate_hz", "ground_truth_rate_hz", "cmd_vel_timeout_s",
-                                    "hold_for_consumers", "max_command_lag_s", "max_stamp_lag_s", "consumer_wait_s",
-                                    "world_frame", "base_frame", "map_frame", "publish_world_to_map"}));
+  markNodeKeys(r);
   ArenaSimOptions o;
   o.arena_file = r.requiredString("arena_file");
   o.robot_file = r.requiredString("robot_file");
@@ -29,6 +26,7 @@ ArenaSimOptions parseArenaSimOptions(const YAML::Node& node, const std::string& 
   o.base_frame = r.optionalString("base_frame", o.base_frame);
   o.map_frame = r.optionalString("map_frame", o.map_frame);
   o.publish_world_to_map = r.optionalBool("publish_world_to_map", o.publish_world_to_map);
+  r.finish();
   for (const char* key : {"encoder_rate_hz", "ir_rate_hz", "ground_truth_rate_hz"}) {
     if (r.optionalDouble(key, 1.0) * o.step_s > 1.0 + 1e-9) {
       r.fail(key, "at most 1 / step_s = " + std::to_string(1.0 / o.step_s) + " Hz (one message per physics step)",

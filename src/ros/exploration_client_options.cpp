@@ -7,9 +7,7 @@ namespace vgn {
 
 ExplorationClientOptions parseExplorationClientOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"arena_file", "robot_file", "output_dir", "max_nodes", "max_time_s", "seed",
-                                    "sim_time_limit_s", "trajectory_sample_s", "server_wait_s", "save_graph_service",
-                                    "map_frame", "odom_frame"}));
+  markNodeKeys(r);
   ExplorationClientOptions o;
   o.arena_file = r.requiredString("arena_file");
   o.robot_file = r.requiredString("robot_file");
@@ -24,6 +22,7 @@ ExplorationClientOptions parseExplorationClientOptions(const YAML::Node& node, c
   o.save_graph_service = r.optionalString("save_graph_service", o.save_graph_service);
   o.map_frame = r.optionalString("map_frame", o.map_frame);
   o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
+  r.finish();
   return o;
 }
 

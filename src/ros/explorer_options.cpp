@@ -7,15 +7,11 @@ namespace vgn {
 
 ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"planner", "routes", "motion_model", "seed", "settle_s", "move_timeout_s", "home_timeout_s",
-                                    "snapshot_timeout_s", "service_wait_s", "state_rate_hz", "coverage_radius_m",
-                                    "coverage_cell_m", "map_frame", "add_node_service", "add_relation_service",
-                                    "mark_edge_service", "get_graph_service", "localize_service",
-                                    "recalibrate_service", "optimize_service", "navigate_timeout_s"}));
+  markNodeKeys(r);
   ExplorerNodeOptions o;
   if (r.has("planner")) o.planner = parseExplorationOptions(r.child("planner"));
   if (r.has("routes")) o.routes = parseRoutePlannerOptions(r.child("routes"));
-  if (r.has("motion_model")) parseMotionModelKeys(r.child("motion_model"), &o.planner.relative_integrator);
+  if (r.has("motion_model")) parseMotionModelSection(r.child("motion_model"), &o.planner.relative_integrator);
   o.seed = r.seed("seed", o.seed);
   o.settle_s = r.nonNegativeDouble("settle_s", o.settle_s);
   o.move_timeout_s = r.positiveDouble("move_timeout_s", o.move_timeout_s);
@@ -34,6 +30,7 @@ ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::
   o.localize_service = r.optionalString("localize_service", o.localize_service);
   o.recalibrate_service = r.optionalString("recalibrate_service", o.recalibrate_service);
   o.optimize_service = r.optionalString("optimize_service", o.optimize_service);
+  r.finish();
   if (o.coverage_cell_m > o.coverage_radius_m) {
     r.fail("coverage_cell_m", "at most coverage_radius_m (" + std::to_string(o.coverage_radius_m) + ")",
            std::to_string(o.coverage_cell_m));

@@ -7,10 +7,7 @@ namespace vgn {
 
 GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"map_frame", "odom_frame", "tf_rate_hz", "tf_future_s", "move_threshold_m",
-                                    "total_move_threshold_m", "max_node_updates", "max_iterations",
-                                    "node_marker_size_m", "graph_file", "snapshot_pixels", "journal",
-                                    "autoload"}));
+  markNodeKeys(r);
   GraphMapperNodeOptions o;
   o.map_frame = r.optionalString("map_frame", o.map_frame);
   o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
@@ -25,6 +22,7 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   o.journal = r.optionalString("journal", o.journal);
   o.autoload = r.optionalBool("autoload", o.autoload);
   o.snapshot_pixels = r.positiveInt("snapshot_pixels", o.snapshot_pixels);
+  r.finish();
   return o;
 }
 

@@ -7,13 +7,13 @@ namespace vgn {
 
 HomingNodeOptions parseHomingNodeOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"robot_file", "method", "seed", "control_rate_hz", "get_graph_service", "warping",
-                                    "homing", "move", "avoidance", "motion_model"}));
+  markNodeKeys(r);
   HomingNodeOptions o;
   o.robot_file = r.requiredString("robot_file");
   o.seed = r.seed("seed", o.seed);
   o.get_graph_service = r.optionalString("get_graph_service", o.get_graph_service);
   o.controller = parseHomingControllerOptions(r);
+  r.finish();
   return o;
 }
 

@@ -7,9 +7,7 @@ namespace vgn {
 
 OdometryOptions parseOdometryOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"robot_file", "alpha1", "alpha2", "alpha3", "alpha4", "segment_length_m",
-                                    "segment_angle_deg", "odom_frame", "base_frame", "publish_tf",
-                                    "max_plausible_wheel_speed_m_per_s"}));
+  markNodeKeys(r);
   OdometryOptions o;
   o.robot_file = r.requiredString("robot_file");
   parseMotionModelKeys(r, &o.integrator);
@@ -18,6 +16,7 @@ OdometryOptions parseOdometryOptions(const YAML::Node& node, const std::string& 
   o.publish_tf = r.optionalBool("publish_tf", o.publish_tf);
   o.max_plausible_wheel_speed_m_per_s =
       r.positiveDouble("max_plausible_wheel_speed_m_per_s", o.max_plausible_wheel_speed_m_per_s);
+  r.finish();
   return o;
 }
 

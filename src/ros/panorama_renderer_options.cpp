@@ -7,7 +7,7 @@ namespace vgn {
 
 PanoramaRendererOptions parsePanoramaRendererOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"arena_file", "robot_file", "rate_hz", "seed", "image_rows", "frame_id"}));
+  markNodeKeys(r);
   PanoramaRendererOptions o;
   o.arena_file = r.requiredString("arena_file");
   o.robot_file = r.requiredString("robot_file");
@@ -15,6 +15,7 @@ PanoramaRendererOptions parsePanoramaRendererOptions(const YAML::Node& node, con
   o.seed = r.seed("seed", o.seed);
   o.image_rows = r.positiveInt("image_rows", o.image_rows);
   o.frame_id = r.optionalString("frame_id", o.frame_id);
+  r.finish();
   return o;
 }
 

@@ -7,10 +7,7 @@ namespace vgn {
 
 ReconstructionDriverOptions parseReconstructionDriverOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"arena_file", "robot_file", "output_dir", "seed", "settle_s", "move_timeout_s",
-                                    "start_radius_m", "turn_spacing_m", "max_radius_m", "node_spacing_m",
-                                    "odometry_noise_fraction", "landmark_radius_m", "max_link_distance_m",
-                                    "motion_model"}));
+  markNodeKeys(r);
   ReconstructionDriverOptions o;
   o.arena_file = r.requiredString("arena_file");
   o.robot_file = r.requiredString("robot_file");
@@ -19,6 +16,7 @@ ReconstructionDriverOptions parseReconstructionDriverOptions(const YAML::Node& n
   o.settle_s = r.nonNegativeDouble("settle_s", o.settle_s);
   o.move_timeout_s = r.positiveDouble("move_timeout_s", o.move_timeout_s);
   parseReconstructionOptions(r, &o.experiment);
+  r.finish();
   return o;
 }
 

@@ -7,8 +7,7 @@ namespace vgn {
 
 SpiralDemoOptions parseSpiralDemoOptions(const YAML::Node& node, const std::string& source) {
   const YamlReader r(node, source);
-  r.rejectUnknownKeys(withNodeKeys({"turn_spacing_m", "start_radius_m", "max_radius_m", "speed_m_per_s",
-                                    "lookahead_m", "record_spacing_m", "time_limit_s", "output_dir", "arena_file"}));
+  markNodeKeys(r);
   SpiralDemoOptions o;
   o.turn_spacing_m = r.positiveDouble("turn_spacing_m", o.turn_spacing_m);
   o.start_radius_m = r.positiveDouble("start_radius_m", o.start_radius_m);
@@ -19,6 +18,7 @@ SpiralDemoOptions parseSpiralDemoOptions(const YAML::Node& node, const std::stri
   o.time_limit_s = r.positiveDouble("time_limit_s", o.time_limit_s);
   o.output_dir = r.requiredString("output_dir");
   o.arena_file = r.requiredString("arena_file");
+  r.finish();
   if (o.max_radius_m <= o.start_radius_m) {
     r.fail("max_radius_m", "a radius larger than start_radius_m (" + std::to_string(o.start_radius_m) + ")",
            std::to_string(o.max_radius_m));

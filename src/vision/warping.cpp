@@ -286,12 +286,12 @@ std::unique_ptr<SnapshotHoming> makeSnapshotHoming(const std::string& method, in
 }
 
 void parseWarpingOptions(const YamlReader& w, WarpingOptions* options) {
-  w.rejectUnknownKeys({"alpha_steps", "psi_steps", "rho_steps", "rho_max", "blur_sigma_px"});
   options->alpha_steps = w.positiveInt("alpha_steps", options->alpha_steps);
   options->psi_steps = w.positiveInt("psi_steps", options->psi_steps);
   options->rho_steps = w.positiveInt("rho_steps", options->rho_steps);
   options->rho_max = w.unitDouble("rho_max", options->rho_max);
   options->blur_sigma_px = w.nonNegativeDouble("blur_sigma_px", options->blur_sigma_px);
+  w.finish();
 }
 
 }  // namespace vgn

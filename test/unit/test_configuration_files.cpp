@@ -130,19 +130,20 @@ TEST(NodeOptions, RequiredUnknownAndInvalidKeysAreRefusedWithTheKey) {
   n["arena_file"] = "a.yaml";
   EXPECT_NO_THROW(parseArenaSimOptions(n, "sim params"));
   n["real_time_factr"] = 2.0;
-  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("real_time_factr: unknown key"),
+  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("sim params: real_time_factr: expected a known key ("),
             std::string::npos);
   n.remove("real_time_factr");
   n["real_time_factor"] = -1.0;
-  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("real_time_factor: expected a number >= 0"),
-            std::string::npos);
+  // Parameters converted from ROS have no file lines: the message names the source and no line.
+  const std::string negative = errorOf([&] { parseArenaSimOptions(n, "sim params"); });
+  EXPECT_EQ(negative, "sim params: real_time_factor: expected a non-negative number, got '-1'");
   n["real_time_factor"] = 0.0;  // as fast as possible
   EXPECT_DOUBLE_EQ(parseArenaSimOptions(n, "sim params").real_time_factor, 0.0);
   n["encoder_rate_hz"] = 500.0;  // faster than one per 10 ms step
   EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("encoder_rate_hz: expected at most"),
             std::string::npos);
   n["encoder_rate_hz"] = "fast";
-  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("encoder_rate_hz: expected a number, got 'fast'"),
+  EXPECT_NE(errorOf([&] { parseArenaSimOptions(n, "sim params"); }).find("encoder_rate_hz: expected a positive number, got 'fast'"),
             std::string::npos);
 }
 
@@ -155,7 +156,7 @@ TEST(NodeOptions, OdometryDegreesAndAlphas) {
   EXPECT_NEAR(o.integrator.segment_angle_rad, kPi / 2, 1e-12);
   EXPECT_DOUBLE_EQ(o.integrator.model.alpha2, 0.5);
   n["alpha1"] = -0.1;
-  EXPECT_NE(errorOf([&] { parseOdometryOptions(n, "odom"); }).find("odom: alpha1: expected a number >= 0"),
+  EXPECT_NE(errorOf([&] { parseOdometryOptions(n, "odom"); }).find("odom: alpha1: expected a non-negative number"),
             std::string::npos);
 }
 
@@ -173,14 +174,14 @@ TEST(NodeOptions, ExplorerRefusesInvalidValuesNamingTheKey) {
   YAML::Node n = loadYamlFile(kConfig + "/explorer.yaml");
   EXPECT_NO_THROW(parseExplorerNodeOptions(n, "explorer"));
   n["settle_s"] = -0.1;
-  EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("explorer: settle_s: expected a number >= 0"),
+  EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("explorer: settle_s: expected a non-negative number"),
             std::string::npos);
   n = loadYamlFile(kConfig + "/explorer.yaml");
   n["planner"]["min_node_distance_m"] = 0.5;  // above d_max
   EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("min_node_distance_m"), std::string::npos);
   n = loadYamlFile(kConfig + "/explorer.yaml");
   n["motion_model"] = YAML::Load("{alpha1: -1.0}");
-  EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("alpha1: expected a number >= 0"),
+  EXPECT_NE(errorOf([&] { parseExplorerNodeOptions(n, "explorer"); }).find("motion_model.alpha1: expected a non-negative number"),
             std::string::npos);
   YAML::Node c = withLaunchKeys(kConfig + "/exploration_client.yaml");
   c["max_nodes"] = -3;
@@ -195,7 +196,7 @@ TEST(RobotDescription, RefusesBadValuesNamingFileAndKey) {
             std::string::npos);
   n = loadYamlFile(kConfig + "/robot.yaml");
   n["camera"]["pixelz"] = 72;
-  EXPECT_NE(errorOf([&] { parseRobotDescription(n, "robot.yaml"); }).find("camera.pixelz: unknown key"), std::string::npos);
+  EXPECT_NE(errorOf([&] { parseRobotDescription(n, "robot.yaml"); }).find("camera.pixelz: expected a known key"), std::string::npos);
   n = loadYamlFile(kConfig + "/robot.yaml");
   n["ir"]["sensors"][2] = YAML::Load("[0.1, 0.2]");
   EXPECT_NE(errorOf([&] { parseRobotDescription(n, "robot.yaml"); }).find("ir.sensors[2]"), std::string::npos);
@@ -222,9 +223,10 @@ TEST(YamlFiles, SyntaxErrorNamesFileAndLine) {
     std::fclose(f);
   }
   const std::string message = errorOf([&] { loadYamlFile(path); });
-  EXPECT_NE(message.find(path + ": line "), std::string::npos) << message;
+  EXPECT_EQ(message.rfind(path + ": (document): expected valid YAML, got a syntax error", 0), 0u) << message;
+  EXPECT_NE(message.find("(line "), std::string::npos) << message;
   std::filesystem::remove(path);
-  EXPECT_NE(errorOf([&] { loadYamlFile("/nonexistent/x.yaml"); }).find("/nonexistent/x.yaml: cannot open"),
+  EXPECT_NE(errorOf([&] { loadYamlFile("/nonexistent/x.yaml"); }).find("/nonexistent/x.yaml: (file): expected a readable file, got cannot open"),
             std::string::npos);
 }
 

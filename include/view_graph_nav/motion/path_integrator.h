@@ -31,6 +31,9 @@ struct PathIntegratorOptions {
 // Reads the motion-model keys alpha1..alpha4, segment_length_m and segment_angle_deg of r over
 // *integrator; other keys of r are the caller's (so the odometry node's YAML can be read into it).
 void parseMotionModelKeys(const YamlReader& r, PathIntegratorOptions* integrator);
+// The same for a motion_model section of another node's options: the section is the odometry node's
+// parameter set, so its other keys are accepted by YamlReader::finish() (marked read).
+void parseMotionModelSection(const YamlReader& section, PathIntegratorOptions* integrator);
 
 class PathIntegrator {
  public:

@@ -2,15 +2,11 @@
 // roslaunch or shared launch args). No ROS include here.
 #pragma once
 
-#include <set>
-#include <string>
+#include "view_graph_nav/core/yaml_params.h"
 
 namespace vgn {
 
-// `keys` plus the keys every node may carry (use_sim_time), for YamlReader::rejectUnknownKeys.
-inline std::set<std::string> withNodeKeys(std::set<std::string> keys) {
-  keys.insert("use_sim_time");
-  return keys;
-}
+// Marks the keys every node may carry (use_sim_time) read, so that YamlReader::finish() accepts them.
+inline void markNodeKeys(const YamlReader& reader) { reader.markRead("use_sim_time"); }
 
 }  // namespace vgn
