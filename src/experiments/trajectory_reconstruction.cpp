@@ -24,17 +24,7 @@
 namespace vgn {
 namespace {
 
-void requirePositive(double value, const char* field) {
-  if (!(value > 0.0) || !std::isfinite(value)) {
-    throw InvalidArgument(std::string("ReconstructionOptions: ") + field + " must be positive and finite");
-  }
-}
-
-void requireNonNegative(double value, const char* field) {
-  if (!(value >= 0.0) || !std::isfinite(value)) {
-    throw InvalidArgument(std::string("ReconstructionOptions: ") + field + " must be non-negative and finite");
-  }
-}
+constexpr const char* kOptions = "ReconstructionOptions";
 
 long stepsPer(double rate_hz, double step_s) {
   return std::max(1L, std::lround(1.0 / (rate_hz * step_s)));
@@ -177,28 +167,29 @@ VisionRelationNoise ReconstructionOptions::visionNoise() const {
 }
 
 void ReconstructionOptions::validate() const {
-  requirePositive(start_radius_m, "start_radius_m");
-  requirePositive(turn_spacing_m, "turn_spacing_m");
-  requirePositive(max_radius_m, "max_radius_m");
+  requirePositive(kOptions, "start_radius_m", start_radius_m);
+  requirePositive(kOptions, "turn_spacing_m", turn_spacing_m);
+  requirePositive(kOptions, "max_radius_m", max_radius_m);
   if (!(max_radius_m > start_radius_m)) {
-    throw InvalidArgument("ReconstructionOptions: max_radius_m must exceed start_radius_m");
+    throwExpected(kOptions, "max_radius_m", "more than start_radius_m (" + formatNumber(start_radius_m) + ")",
+                  formatNumber(max_radius_m));
   }
-  requirePositive(speed_m_per_s, "speed_m_per_s");
-  requirePositive(lookahead_m, "lookahead_m");
-  requirePositive(control_rate_hz, "control_rate_hz");
-  requirePositive(node_spacing_m, "node_spacing_m");
-  requirePositive(max_duration_s, "max_duration_s");
+  requirePositive(kOptions, "speed_m_per_s", speed_m_per_s);
+  requirePositive(kOptions, "lookahead_m", lookahead_m);
+  requirePositive(kOptions, "control_rate_hz", control_rate_hz);
+  requirePositive(kOptions, "node_spacing_m", node_spacing_m);
+  requirePositive(kOptions, "max_duration_s", max_duration_s);
   simulation.validate();
   integrator.validate();
-  requireNonNegative(odometry_noise_fraction, "odometry_noise_fraction");
+  requireNonNegative(kOptions, "odometry_noise_fraction", odometry_noise_fraction);
   warping.validate();
-  requirePositive(max_link_distance_m, "max_link_distance_m");
-  requirePositive(landmark_radius_m, "landmark_radius_m");
-  requirePositive(bearing_sigma_deg, "bearing_sigma_deg");
-  requirePositive(distance_sigma_fraction, "distance_sigma_fraction");
-  requirePositive(rotation_sigma_deg, "rotation_sigma_deg");
-  requirePositive(min_position_sigma_m, "min_position_sigma_m");
-  requirePositive(min_lambda, "min_lambda");
+  requirePositive(kOptions, "max_link_distance_m", max_link_distance_m);
+  requirePositive(kOptions, "landmark_radius_m", landmark_radius_m);
+  requirePositive(kOptions, "bearing_sigma_deg", bearing_sigma_deg);
+  requirePositive(kOptions, "distance_sigma_fraction", distance_sigma_fraction);
+  requirePositive(kOptions, "rotation_sigma_deg", rotation_sigma_deg);
+  requirePositive(kOptions, "min_position_sigma_m", min_position_sigma_m);
+  requirePositive(kOptions, "min_lambda", min_lambda);
 }
 
 ReconstructionRecord recordSpiral(const Arena& arena, const RobotDescription& robot,

@@ -45,8 +45,7 @@ void PathIntegratorOptions::validate() const {
   requirePositive("PathIntegratorOptions", "segment_angle_rad", segment_angle_rad);
   // A segment's net turn is wrapped to (−π, π]; a longer segment could alias a full turn to none.
   if (segment_angle_rad > kPi) {
-    throw InvalidArgument("PathIntegratorOptions: segment_angle_rad must be at most pi, got " +
-                          formatNumber(segment_angle_rad));
+    throwExpected("PathIntegratorOptions", "segment_angle_rad", "at most pi", formatNumber(segment_angle_rad));
   }
 }
 

@@ -47,7 +47,8 @@ TEST(ReconstructionOptions, ValidateNamesTheField) {
     o.validate();
     FAIL() << "expected InvalidArgument";
   } catch (const InvalidArgument& e) {
-    EXPECT_NE(std::string(e.what()).find("odometry_noise_fraction"), std::string::npos);
+    EXPECT_EQ(std::string(e.what()),
+              "ReconstructionOptions: odometry_noise_fraction: expected a non-negative finite number, got -0.1");
   }
   o = ReconstructionOptions();
   o.landmark_radius_m = 0.0;
