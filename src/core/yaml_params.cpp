@@ -358,7 +358,15 @@ double YamlList::number(std::size_t i, YamlRange range) const {
 std::vector<double> YamlList::numbers(YamlRange range) const {
   std::vector<double> values;
   values.reserve(size());
-  for (std::size_t i = 0; i < size(); ++i) values.push_back(number(i, range));
+  // Iterating is much cheaper than indexing each element (a node lookup each): the snapshots of a
+  // 10 000-node view graph are 720 000 numbers.
+  for (const YAML::Node& element : node_) {
+    double value = 0.0;
+    if (!isNumberText(element, &value) || !inRange(value, range)) {
+      failElement(values.size(), describeRange(range), describeYaml(element));
+    }
+    values.push_back(value);
+  }
   return values;
 }
 
