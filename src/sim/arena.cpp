@@ -238,21 +238,24 @@ void validateImpl(const Arena& arena, const std::string& source, double robot_ra
         const Obstacle expected = makeBoxObstacle(o.center_m, o.size_m, o.yaw_rad, o.height_m, o.surface);
         if (o.vertices_m != expected.vertices_m) {
           throwConfigError(source, key + ".vertices_m", "the 4 box corners computed from centre, size and yaw",
-               std::to_string(o.vertices_m.size()) + " other vertices", line);
+                           std::to_string(o.vertices_m.size()) + " other vertices", line);
         }
         break;
       }
       case ObstacleShape::kPolygon: {
         const std::string problem = polygonProblem(o.vertices_m);
         if (!problem.empty()) {
+          // polygonProblem says "expected WHAT, got WHY".
+          const std::size_t what = std::string("expected ").size();
           const std::size_t split = problem.find(", got ");
-          throwConfigError(source, key + ".vertices_m", problem.substr(9, split - 9), problem.substr(split + 6), line);
+          throwConfigError(source, key + ".vertices_m", problem.substr(what, split - what), problem.substr(split + 6),
+                           line);
         }
         break;
       }
       default:
-        throwConfigError(source, key + ".type", "circle, box or polygon",
-             std::to_string(static_cast<int>(o.shape)), line);
+        throwConfigError(source, key + ".type", "circle, box or polygon", std::to_string(static_cast<int>(o.shape)),
+                         line);
     }
     const auto extent = obstacleExtent(o);
     const Eigen::Vector2d& lo = extent.first;
@@ -261,25 +264,23 @@ void validateImpl(const Arena& arena, const std::string& source, double robot_ra
       const Eigen::Vector2d worst(std::abs(lo.x()) > std::abs(hi.x()) ? lo.x() : hi.x(),
                                   std::abs(lo.y()) > std::abs(hi.y()) ? lo.y() : hi.y());
       throwConfigError(source, key,
-           "an obstacle inside the walls (|x| <= " + formatNumber(0.5 * arena.width_m) +
-               ", |y| <= " + formatNumber(0.5 * arena.height_m) + ")",
-           "one reaching " + formatPoint(worst), line);
+                       "an obstacle inside the walls (|x| <= " + formatNumber(0.5 * arena.width_m) +
+                           ", |y| <= " + formatNumber(0.5 * arena.height_m) + ")",
+                       "one reaching " + formatPoint(worst), line);
     }
   }
 
   const Eigen::Vector2d start = arena.start.position();
   if (!arena.containsWithMargin(start, robot_radius_m)) {
     throwConfigError(source, "start",
-         "a position at least the robot radius " + formatNumber(robot_radius_m) +
-             " m inside the walls",
-         formatPoint(start), start_line);
+                     "a position at least the robot radius " + formatNumber(robot_radius_m) + " m inside the walls",
+                     formatPoint(start), start_line);
   }
   for (std::size_t i = 0; i < arena.obstacles.size(); ++i) {
     if (arena.obstacles[i].overlapsDisc(start, robot_radius_m)) {
       throwConfigError(source, "start",
-           "a position whose robot disc (radius " + formatNumber(robot_radius_m) +
-               " m) is free of obstacles",
-           formatPoint(start) + " overlapping obstacles[" + std::to_string(i) + "]", start_line);
+                       "a position whose robot disc (radius " + formatNumber(robot_radius_m) + " m) is free of obstacles",
+                       formatPoint(start) + " overlapping obstacles[" + std::to_string(i) + "]", start_line);
     }
   }
 }
