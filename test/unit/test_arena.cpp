@@ -1,5 +1,5 @@
 // Arena: shipped files load, every kind of invalid file is refused with a one-line message naming the
-// key, the YAML round trip is exact, generation is deterministic and valid, stripe patterns.
+// key, the YAML round trip is exact, stripe patterns (generation: test_arena_generator.cpp).
 #include "view_graph_nav/sim/arena.h"
 
 #include <algorithm>
@@ -154,7 +154,7 @@ TEST(ArenaParse, RefusesWrongTypes) {
   EXPECT_CONTAINS(errorOf(variant("center_m: [0.5, 0.2]", "center_m: {x: 0.5}")),
                   "obstacles[0].center_m: expected a list of 2 numbers [x, y], got a map");
   EXPECT_CONTAINS(errorOf(variant("reflectance: 0.2}", "reflectance: true}")),
-                  "obstacles[0].reflectance: expected a reflectance in [0, 1], got 'true'");
+                  "obstacles[0].reflectance: expected a number in [0, 1], got 'true'");
   EXPECT_CONTAINS(errorOf(variant("x_m: 0.0", "x_m: [0.0]")),
                   "start.x_m: expected a finite number, got a list of 1 item");
   EXPECT_CONTAINS(errorOf(variant("[[0, -0.5], [0.1, -0.5]", "[[0, -0.5], 0.1")),
@@ -196,15 +196,15 @@ TEST(ArenaParse, RefusesNonFiniteAndOutOfRangeNumbers) {
                   "obstacles[2].height_m: expected a positive number");
   // Reflectances in [0, 1]; the borders are allowed.
   EXPECT_CONTAINS(errorOf(variant("reflectance: 0.9", "reflectance: 1.5")),
-                  "wall.reflectance: expected a reflectance in [0, 1], got '1.5'");
+                  "wall.reflectance: expected a number in [0, 1], got '1.5'");
   EXPECT_CONTAINS(errorOf(variant("reflectance: 0.2", "reflectance: -0.1")),
-                  "obstacles[0].reflectance: expected a reflectance in [0, 1]");
+                  "obstacles[0].reflectance: expected a number in [0, 1]");
   EXPECT_CONTAINS(errorOf(variant("name: small\n", "name: small\nfloor_reflectance: 2\n")),
-                  "floor_reflectance: expected a reflectance");
+                  "floor_reflectance: expected a number in [0, 1], got '2' (line 4)");
   EXPECT_CONTAINS(errorOf(variant("name: small\n", "name: small\nsky_reflectance: -1\n")),
-                  "sky_reflectance: expected a reflectance");
+                  "sky_reflectance: expected a number in [0, 1], got '-1' (line 4)");
   EXPECT_CONTAINS(errorOf(variant("[0.2, 0.8]", "[0.2, 1.01]")),
-                  "obstacles[1].pattern.reflectances[1]: expected a reflectance in [0, 1], got '1.01'");
+                  "obstacles[1].pattern.reflectances[1]: expected a number in [0, 1], got '1.01'");
   EXPECT_NO_THROW(parseArena(variant("reflectance: 0.9", "reflectance: 1"), "test.yaml"));
   EXPECT_NO_THROW(parseArena(variant("reflectance: 0.2", "reflectance: 0"), "test.yaml"));
 }
@@ -216,7 +216,7 @@ TEST(ArenaParse, RefusesBadSurfaces) {
   EXPECT_CONTAINS(errorOf(variant(", reflectance: 0.2}", "}")),
                   "obstacles[0]: expected exactly one of reflectance or pattern, got neither");
   EXPECT_CONTAINS(errorOf(variant("reflectances: [0.2, 0.8]", "reflectances: []")),
-                  "obstacles[1].pattern.reflectances: expected a non-empty list of reflectances in [0, 1], "
+                  "obstacles[1].pattern.reflectances: expected a non-empty list of numbers in [0, 1], "
                   "got an empty list");
   EXPECT_CONTAINS(errorOf(variant("reflectances: [0.2, 0.8]", "reflectances: 0.5")),
                   "obstacles[1].pattern.reflectances: expected a non-empty list");
@@ -234,17 +234,29 @@ TEST(ArenaParse, RefusesBadSurfaces) {
 TEST(ArenaParse, RefusesUnknownObstacleTypesAndUnknownKeys) {
   EXPECT_CONTAINS(errorOf(variant("type: circle", "type: cone")),
                   "obstacles[0].type: expected circle, box or polygon, got 'cone'");
+  // A misspelt required key: the missing key's message names the unread one.
   EXPECT_CONTAINS(errorOf(variant("radius_m: 0.05", "raduis_m: 0.05")),
-                  "obstacles[0].raduis_m: expected a known key");
-  EXPECT_CONTAINS(errorOf(variant("radius_m: 0.05", "raduis_m: 0.05")), "got an unknown key (line 8)");
+                  "test.yaml: obstacles[0].radius_m: expected a positive number, got nothing (missing key; "
+                  "misspelt as 'raduis_m' (line 8)?) (line 8)");
+  // A misspelt optional key is refused once the map is read.
+  EXPECT_CONTAINS(errorOf(variant("yaw_rad: 0.3", "yaw_rda: 0.3")),
+                  "test.yaml: obstacles[1].yaw_rda: expected a known key (center_m, height_m, pattern, reflectance, "
+                  "size_m, type, yaw_rad), got an unknown key (line 9)");
   // A key of another shape is unknown for this one.
   EXPECT_CONTAINS(errorOf(variant("radius_m: 0.05", "radius_m: 0.05, yaw_rad: 0")),
                   "obstacles[0].yaw_rad: expected a known key");
   EXPECT_CONTAINS(errorOf(variant("obstacles:", "obstacle:")), "obstacle: expected a known key");
-  EXPECT_CONTAINS(errorOf(variant("height_m: 0.3", "heigth_m: 0.3")), "wall.heigth_m: expected a known key");
-  EXPECT_CONTAINS(errorOf(variant("theta_rad", "yaw_rad")), "start.yaw_rad: expected a known key");
+  EXPECT_CONTAINS(errorOf(variant("height_m: 0.3", "heigth_m: 0.3")),
+                  "wall.height_m: expected a positive number, got nothing (missing key; misspelt as 'heigth_m' (line 5)?) (line 5)");
+  // No hint when no unread key is close to the missing one; the unread key is refused once the rest is read.
+  EXPECT_CONTAINS(errorOf(variant("theta_rad", "yaw_rad")),
+                  "start.theta_rad: expected a finite number, got nothing (missing key) (line 6)");
+  EXPECT_CONTAINS(errorOf(variant("x_m: 0.0, ", "x_m: 0.0, colour: 1, ")),
+                  "start.colour: expected a known key (theta_rad, x_m, y_m), got an unknown key (line 6)");
   EXPECT_CONTAINS(errorOf(variant("reflectances:", "reflectance:")),
-                  "obstacles[1].pattern.reflectance: expected a known key");
+                  "obstacles[1].pattern.reflectances: expected a non-empty list of numbers in [0, 1], got nothing "
+                  "(missing key; misspelt as 'reflectance' (line 10)?)");
+  EXPECT_CONTAINS(errorOf(variant("name: small", "nmae: small")), "test.yaml: nmae: expected a known key (");
   EXPECT_CONTAINS(errorOf(variant("name: small\n", "name: small\nname: other\n")),
                   "name: expected each key once, got a duplicate key");
 }
@@ -509,132 +521,6 @@ TEST(Arena, ContainsWithMarginAndDiscIsFree) {
   EXPECT_TRUE(a.discIsFree({0.0, 0.0}, 0.1));
   EXPECT_FALSE(a.discIsFree({0.5, 0.2}, 0.01));  // inside the circle
   EXPECT_FALSE(a.discIsFree({1.45, 0.0}, 0.1));  // through the wall
-}
-
-// ------------------------------------------------------------------------------------------------
-
-TEST(ArenaGenerator, SameSeedSameArenaOtherSeedOtherArena) {
-  const ArenaGeneratorOptions options;
-  const Arena a = generateArena(options, 42);
-  const Arena b = generateArena(options, 42);
-  EXPECT_EQ(a, b);
-  EXPECT_EQ(arenaToYaml(a), arenaToYaml(b));
-  const Arena c = generateArena(options, 43);
-  EXPECT_NE(a, c);
-  EXPECT_EQ(parseArena(arenaToYaml(a), "generated"), a);
-}
-
-TEST(ArenaGenerator, ArenasRespectTheOptions) {
-  ArenaGeneratorOptions options;
-  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
-    const Arena a = generateArena(options, seed);
-    EXPECT_NO_THROW(validateArena(a, "generated"));
-    const int n = static_cast<int>(a.obstacles.size());
-    EXPECT_GE(n, options.min_obstacles);
-    EXPECT_LE(n, options.max_obstacles);
-    int patterned = 0;
-    for (int i = 0; i < n; ++i) {
-      const Obstacle& o = a.obstacles[i];
-      patterned += o.surface.patterned();
-      EXPECT_GE(o.height_m, options.min_height_m);
-      EXPECT_LE(o.height_m, options.max_height_m);
-      const std::vector<double> values = o.surface.patterned() ? o.surface.stripes
-                                                               : std::vector<double>{o.surface.reflectance};
-      for (double r : values) {
-        EXPECT_GE(r, options.min_reflectance);
-        EXPECT_LE(r, options.max_reflectance);
-      }
-      switch (o.shape) {
-        case ObstacleShape::kCircle:
-          EXPECT_GE(2 * o.radius_m, options.min_size_m);
-          EXPECT_LE(2 * o.radius_m, options.max_size_m);
-          break;
-        case ObstacleShape::kBox:
-          for (int k = 0; k < 2; ++k) {
-            EXPECT_GE(o.size_m[k], options.min_size_m);
-            EXPECT_LE(o.size_m[k], options.max_size_m);
-          }
-          break;
-        case ObstacleShape::kPolygon: {
-          EXPECT_GE(o.vertices_m.size(), 5u);
-          EXPECT_LE(o.vertices_m.size(), 8u);
-          double diameter = 0.0;
-          for (const auto& p : o.vertices_m) {
-            for (const auto& q : o.vertices_m) diameter = std::max(diameter, (p - q).norm());
-          }
-          EXPECT_GE(diameter, options.min_size_m);
-          EXPECT_LE(diameter, options.max_size_m);
-          break;
-        }
-      }
-      // Clearance to the walls.
-      const double hw = 0.5 * a.width_m - options.min_clearance_m + 1e-12;
-      const double hh = 0.5 * a.height_m - options.min_clearance_m + 1e-12;
-      std::vector<Eigen::Vector2d> outline = o.vertices_m;
-      if (o.shape == ObstacleShape::kCircle) {
-        for (int k = 0; k < 64; ++k) {
-          const double angle = k * kTwoPi / 64;
-          outline.push_back(o.center_m + o.radius_m * Eigen::Vector2d(std::cos(angle), std::sin(angle)));
-        }
-      }
-      for (const auto& p : outline) {
-        EXPECT_LE(std::abs(p.x()), hw);
-        EXPECT_LE(std::abs(p.y()), hh);
-        // Clearance to every other obstacle, checked at outline points (a necessary condition).
-        for (int j = 0; j < n; ++j) {
-          if (j == i) continue;
-          EXPECT_FALSE(a.obstacles[j].overlapsDisc(p, options.min_clearance_m - 1e-9))
-              << "seed " << seed << ", obstacles " << i << " and " << j;
-        }
-      }
-    }
-    EXPECT_EQ(patterned, static_cast<int>(std::lround(options.patterned_fraction * n)));
-    EXPECT_TRUE(a.discIsFree(options.start.position(), options.start_free_radius_m));
-  }
-}
-
-TEST(ArenaGenerator, OffCentreStartAndSmallArena) {
-  ArenaGeneratorOptions options;
-  options.width_m = 1.4;
-  options.height_m = 1.2;
-  options.min_obstacles = options.max_obstacles = 8;
-  options.max_size_m = 0.12;
-  options.start = {0.3, -0.2, 1.0};
-  options.start_free_radius_m = 0.15;
-  const Arena a = generateArena(options, 7);
-  EXPECT_EQ(a.obstacles.size(), 8u);
-  EXPECT_TRUE(a.discIsFree({0.3, -0.2}, 0.15));
-  EXPECT_DOUBLE_EQ(a.start.theta, 1.0);
-}
-
-TEST(ArenaGenerator, RefusesInconsistentOptionsAndImpossiblePlacements) {
-  ArenaGeneratorOptions bad;
-  bad.min_size_m = 0.4;  // > max_size_m
-  EXPECT_THROW(generateArena(bad, 1), InvalidArgument);
-  bad = ArenaGeneratorOptions();
-  bad.min_obstacles = 30;  // > max_obstacles
-  EXPECT_THROW(generateArena(bad, 1), InvalidArgument);
-  bad = ArenaGeneratorOptions();
-  bad.max_reflectance = 1.2;
-  EXPECT_THROW(generateArena(bad, 1), InvalidArgument);
-  bad = ArenaGeneratorOptions();
-  bad.start.x = 1.4;  // the free disc reaches through the wall
-  EXPECT_THROW(generateArena(bad, 1), InvalidArgument);
-  bad = ArenaGeneratorOptions();
-  bad.width_m = 0.3;  // the largest obstacle with its clearance does not fit
-  EXPECT_THROW(generateArena(bad, 1), InvalidArgument);
-  bad = ArenaGeneratorOptions();
-  bad.width_m = bad.height_m = 1.0;
-  bad.min_obstacles = bad.max_obstacles = 200;
-  try {
-    generateArena(bad, 1);
-    FAIL() << "placed 200 obstacles in 1 m²";
-  } catch (const InvalidArgument& e) {
-    EXPECT_CONTAINS(e.what(), "could not place obstacle");
-  }
-  // Zero obstacles is allowed.
-  bad.min_obstacles = bad.max_obstacles = 0;
-  EXPECT_TRUE(generateArena(bad, 1).obstacles.empty());
 }
 
 }  // namespace
