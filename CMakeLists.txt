@@ -94,7 +94,7 @@ vgn_add_layer(graph
   PRIVATE_LIBS Ceres::ceres)
 vgn_add_layer(exploration
   SOURCES
-    src/exploration/exploration_options.cpp src/exploration/exploration_planner.cpp
+    src/exploration/exploration_options.cpp src/exploration/exploration_planner.cpp src/exploration/heading_fusion.cpp
     src/exploration/exploration_route_following.cpp src/exploration/open_angle.cpp
     src/exploration/route_follower.cpp src/exploration/route_planner.cpp
   DEPENDS core robot vision motion graph)
@@ -181,7 +181,7 @@ if(CATKIN_ENABLE_TESTING)
     view_graph_io)
   set(VGN_UNIT_TESTS_sim
     arena obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
-  set(VGN_UNIT_TESTS_exploration exploration_planner open_angle route_follower route_planner)
+  set(VGN_UNIT_TESTS_exploration exploration_planner heading_fusion open_angle route_follower route_planner)
   set(VGN_UNIT_TESTS_experiments
     catchment exploration_run figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
   set(VGN_UNIT_TESTS_ros configuration_files conversions)

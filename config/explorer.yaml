@@ -54,7 +54,8 @@ planner:
   max_localize_attempts: 6         # one homing trial each; the region's radius doubles every attempt
   optimize_every_nodes: 10         # batch optimisation of the whole graph every this many nodes (0: relaxation only)
   optimize_method: se2
-  escape_distance_m: 0.08          # after a trial ended by repeated avoidance: turn round, drive this far
+  escape_distance_m: 0.08          # after a trial ended by repeated avoidance: turn by escape_turn_deg, drive this far
+  escape_turn_deg: 180.0           # 180: turn round; 0: drive on (the trial's last avoidance episode left the robot facing open space)
   max_record_proximity: 60.0       # raw IR counts above which no node is recorded (keeps nodes clear of obstacles)
   # route following (exploration steps drawn at a node that cannot be extended)
   focus_hops: 4
@@ -65,6 +66,7 @@ planner:
   loop_distance_m: 0.35
   refine_angle_deg: 70.0
   heading_offset_stddev_deg: 1.44  # of the heading offset upsilon (5 deg pixels / sqrt(12))
+  recalibration: reset             # reset: heading = phi_n + upsilon (paper, eq. 15); fused: weighed against the robot's own heading by variances
   # budgets (0 = none)
   max_nodes: 0
   max_time_s: 0.0

@@ -50,6 +50,9 @@ void ExplorationOptions::validate() const {
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
   requireAtLeast(kWhere, "optimize_every_nodes", optimize_every_nodes, 0);
   requireNonNegative(kWhere, "escape_distance_m", escape_distance_m);
+  if (!(std::abs(escape_turn_rad) <= kPi)) {
+    throwExpected(kWhere, "escape_turn", "an angle in [-180, 180] degrees", formatNumber(radToDeg(escape_turn_rad)));
+  }
   requireNonNegative(kWhere, "max_record_proximity", max_record_proximity);
   if (optimize_method != "se2" && optimize_method != "triplet-batch") {
     throwExpected(kWhere, "optimize_method", "se2 or triplet-batch", "'" + optimize_method + "'");
@@ -65,6 +68,9 @@ void ExplorationOptions::validate() const {
   }
   requirePositive(kWhere, "loop_distance_m", loop_distance_m);
   requireNonNegative(kWhere, "heading_offset_variance_rad2", heading_offset_variance_rad2);
+  if (recalibration != "reset" && recalibration != "fused") {
+    throwExpected(kWhere, "recalibration", "reset or fused", "'" + recalibration + "'");
+  }
   relative_integrator.validate();
   requireAtLeast(kWhere, "max_nodes", max_nodes, 0);
   requireNonNegative(kWhere, "max_time_s", max_time_s);
@@ -75,8 +81,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
                        "extendable_angle_deg", "min_leg_gap_deg", "max_extensions_per_node",
                        "recognition_similarity", "recognition_margin", "min_recognition_distance_m",
                        "focus_mahalanobis2", "focus_base_radius_m", "localize_similarity", "max_localize_attempts",
-                       "optimize_every_nodes", "optimize_method", "escape_distance_m", "max_record_proximity", "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
-                       "refine_angle_deg", "heading_offset_stddev_deg", "max_nodes", "max_time_s"});
+                       "optimize_every_nodes", "optimize_method", "escape_distance_m", "escape_turn_deg", "max_record_proximity", "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
+                       "refine_angle_deg", "heading_offset_stddev_deg", "recalibration", "max_nodes", "max_time_s"});
   ExplorationOptions o;
   o.min_node_distance_m = r.optionalDouble("min_node_distance_m", o.min_node_distance_m);
   o.max_node_distance_m = r.optionalDouble("max_node_distance_m", o.max_node_distance_m);
@@ -95,6 +101,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.optimize_every_nodes = r.optionalInt("optimize_every_nodes", o.optimize_every_nodes);
   o.optimize_method = r.optionalString("optimize_method", o.optimize_method);
   o.escape_distance_m = r.optionalDouble("escape_distance_m", o.escape_distance_m);
+  o.escape_turn_rad = degToRad(r.optionalDouble("escape_turn_deg", radToDeg(o.escape_turn_rad)));
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.focus_hops = r.optionalInt("focus_hops", o.focus_hops);
   o.p_close_loop = r.optionalDouble("p_close_loop", o.p_close_loop);
@@ -107,6 +114,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
     const double s = degToRad(r.nonNegativeDouble("heading_offset_stddev_deg", 0.0));
     o.heading_offset_variance_rad2 = s * s;
   }
+  o.recalibration = r.optionalString("recalibration", o.recalibration);
   o.max_nodes = r.optionalInt("max_nodes", o.max_nodes);
   o.max_time_s = r.optionalDouble("max_time_s", o.max_time_s);
   try {

@@ -83,6 +83,7 @@ void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::
   odom_covariance_ = odom_covariance;
   has_odometry_ = true;
   relative_.reset();
+  anchor_heading_variance_ = kPi * kPi;  // unknown until the robot stands at a node (or records the first)
   leg_start_ = -1;
   previous_leg_.reset();
   queued_.reset();
@@ -196,6 +197,7 @@ ExplorationRequest ExplorationPlanner::decide(double t_s, const Snapshot& view) 
   const ViewGraph& g = mapper_->graph();
   if (g.nodeCount() == 0) {
     const NodeId id = mapper_->addNode(view, last_odom_, odom_covariance_);
+    node_heading_variance_[id] = anchor_heading_variance_ = 0.0;  // the map's frame
     resetLegAt(id, 0.0, 0.0);
     status_.current_node = id;
     if (budgetExhausted(t_s, &reason)) return finish(reason);
@@ -398,6 +400,7 @@ bool ExplorationPlanner::linkLeg(NodeId to, double end_offset_rad, double end_of
 
 void ExplorationPlanner::recordNode(const Snapshot& view) {
   const NodeId id = mapper_->addNode(view, last_odom_, odom_covariance_);
+  node_heading_variance_[id] = anchor_heading_variance_ = robotHeadingVariance();  // the node's heading is the robot's
   linkLeg(id, 0.0, 0.0);
   optimizeIfDue();
   resetLegAt(id, 0.0, 0.0);
@@ -419,7 +422,7 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   }
   linkLeg(node, heading_offset_rad, options_.heading_offset_variance_rad2);
   if (new_edge) ++status_.loop_closures;
-  mapper_->recalibrate(node, last_odom_, heading_offset_rad);
+  mapper_->recalibrate(node, last_odom_, recalibrationOffset(node, heading_offset_rad));
   resetLegAt(node, heading_offset_rad, options_.heading_offset_variance_rad2);
   status_.current_node = node;
   localize_attempts_ = 0;
@@ -533,15 +536,16 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   route_.clear();
   status_.current_node = -1;
   if (result.reason == "repeated_avoidance") {
-    // Forced off repeatedly by obstacles: first turn round and back off a little (unwatched, it stops
-    // at an obstacle ahead), then re-localise from there.
+    // Forced off repeatedly by obstacles: first get clear a little (unwatched, the move stops at an
+    // obstacle ahead), then re-localise from there.
     ExplorationRequest r;
     r.type = ExplorationRequest::Type::kMove;
-    r.move.turn_rad = kPi;
+    r.move.turn_rad = options_.escape_turn_rad;
     r.move.distance_m = options_.escape_distance_m;
     r.watch = false;
     r.step = ExplorationStep::kRelocalize;
-    r.description = "escape: turn round and back off " + formatNumber(100 * options_.escape_distance_m) + " cm";
+    r.description = "escape: turn " + formatNumber(std::round(radToDeg(options_.escape_turn_rad))) + " deg, drive " +
+                    formatNumber(100 * options_.escape_distance_m) + " cm";
     queued_ = r;
   }
 }

@@ -76,6 +76,22 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
   const ExplorationOptions o = parseExplorationOptions(YamlReader(n, "test.yaml"));
   EXPECT_NEAR(o.turn_after_node_rad, kPi / 2, 1e-12);
   EXPECT_EQ(o.max_nodes, 12);
+  YAML::Node options = YAML::Load("{recalibration: fused, escape_turn_deg: 0}");
+  const ExplorationOptions fused = parseExplorationOptions(YamlReader(options, "test.yaml"));
+  EXPECT_EQ(fused.recalibration, "fused");
+  EXPECT_EQ(fused.escape_turn_rad, 0.0);
+  EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).recalibration, "reset");
+  for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}"}) {
+    try {
+      parseExplorationOptions(YamlReader(YAML::Load(refused), "test.yaml"));
+      FAIL() << refused;
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+      EXPECT_TRUE(what.find("recalibration") != std::string::npos || what.find("escape_turn") != std::string::npos)
+          << what;
+    }
+  }
   YAML::Node bad = YAML::Load("{max_node_distance: 0.3}");
   EXPECT_THROW(parseExplorationOptions(YamlReader(bad, "test.yaml")), ConfigError);
   YAML::Node inconsistent = YAML::Load("{min_node_distance_m: 0.5}");
@@ -246,6 +262,80 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
   EXPECT_TRUE(p.status().finished);
 }
 
+// The loop of SimilarViewInTheFocusRegionClosesALoopAndRecalibrates: nodes 0, 1, 2 by route learning,
+// then back towards node 0, whose view stops the leg; returns the robot's map heading before the trial
+// ends (its prior).
+double closeLoopToTheStartNode(ExplorationPlanner* p, double* t) {
+  const ExplorationOptions& o = p->options();
+  p->start(*t, {}, Eigen::Matrix3d::Zero());
+  p->next(*t, view(0));
+  Pose2 pose = driveStraight(p, t, {}, o.max_node_distance_m);
+  p->onMoveFinished(*t, MoveResult::kReached, view(1));
+  ExplorationRequest r = p->next(*t, view(1));
+  pose = turnInPlace(p, t, pose, r.move.turn_rad);
+  pose = driveStraight(p, t, pose, o.max_node_distance_m);
+  p->onMoveFinished(*t, MoveResult::kReached, view(2));
+  r = p->next(*t, view(2));
+  pose = turnInPlace(p, t, pose, r.move.turn_rad);
+  pose = driveStraight(p, t, pose, 0.10);
+  Pose2 back = pose;
+  const Eigen::Vector2d to0 = -pose.position();
+  back.theta = std::atan2(to0.y(), to0.x());
+  p->onOdometry(*t, back, Eigen::Matrix3d::Zero());
+  driveStraight(p, t, back, to0.norm() - 0.05);
+  EXPECT_TRUE(p->onView(*t, view(0)));
+  p->onMoveFinished(*t, MoveResult::kStopped, view(0));
+  r = p->next(*t, view(0));
+  EXPECT_EQ(r.node, 0);
+  return p->mapPose().theta;
+}
+
+TEST_F(Planner, FusedRecalibrationWeighsTheNodeAgainstTheRobotsOwnHeading) {
+  ExplorationOptions o = testOptions();
+  o.recalibration = "fused";
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  const double prior = closeLoopToTheStartNode(&p, &t);
+  const double measured = wrapAngle(graph_mapper.graph().node(0).pose.theta + 0.1);
+  ASSERT_GT(std::abs(wrapAngle(prior - measured)), 1e-3) << "the test needs a prior that disagrees";
+  p.onHomeFinished(t, {true, 0.1, ""}, view(0));
+  EXPECT_EQ(graph_mapper.reference(), 0);
+  // Node 0 is the map's frame (variance 0), the robot has driven three legs since: the fused heading
+  // lies between the two, much closer to the node's φ + υ, but is not the reset.
+  const double after = p.mapPose().theta;
+  const double from_measured = wrapAngle(after - measured);
+  const double from_prior = wrapAngle(after - prior);
+  EXPECT_GT(std::abs(from_measured), 1e-9);
+  EXPECT_LT(std::abs(from_measured), 0.1 * std::abs(wrapAngle(prior - measured)));
+  EXPECT_LT(from_measured * from_prior, 0.0) << "between prior and measurement";
+}
+
+TEST_F(Planner, FusedRecalibrationResetsAtTheNodeTheHeadingCameFrom) {
+  // The robot's heading came from node 0 itself (a dead end and back): its error is the node's, so the
+  // fused recalibration is the reset, as in the paper.
+  ExplorationOptions o = testOptions();
+  o.recalibration = "fused";
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  const Pose2 hit = driveStraight(&p, &t, {}, 0.05);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  const ExplorationRequest r = p.next(t, view(3));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  turnInPlace(&p, &t, hit, 0.4);
+  p.onHomeFinished(t, {true, 0.2, ""}, view(0));
+  EXPECT_NEAR(wrapAngle(p.mapPose().theta - graph_mapper.graph().node(0).pose.theta), 0.2, 1e-9);
+}
+
+TEST_F(Planner, ResetRecalibrationIsThePapers) {
+  ExplorationPlanner p(testOptions(), &mapper, 1);
+  double t = 0.0;
+  closeLoopToTheStartNode(&p, &t);
+  p.onHomeFinished(t, {true, 0.1, ""}, view(0));
+  EXPECT_NEAR(wrapAngle(p.mapPose().theta - graph_mapper.graph().node(0).pose.theta), 0.1, 1e-9);
+}
+
 TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);
@@ -264,7 +354,8 @@ TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
   r = p.next(t, view(1));
   ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
   EXPECT_FALSE(r.watch);
-  EXPECT_NEAR(r.move.turn_rad, kPi, 1e-12);
+  EXPECT_NEAR(r.move.turn_rad, o.escape_turn_rad, 1e-12);
+  EXPECT_NEAR(r.move.turn_rad, kPi, 1e-12) << "the default turns round";
   EXPECT_DOUBLE_EQ(r.move.distance_m, o.escape_distance_m);
   p.onMoveFinished(t, MoveResult::kBlocked, view(1));
   r = p.next(t, view(1));

@@ -78,8 +78,12 @@ struct ExplorationOptions {
   // doubles with every attempt (or, when none is similar enough, to the nearest node by the estimate).
   double localize_similarity = 0.85;
   int max_localize_attempts = 6;
+  // After a trial ended by repeated avoidance: turn by escape_turn, drive escape_distance. The trial
+  // ends after its last avoidance episode has turned the robot to face open space, so 0 drives on into
+  // that space; 180° turns back towards the obstacle the episode turned away from.
   double escape_distance_m = 0.08;
-  double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)  // after a trial ended by repeated avoidance: turn round, drive this far
+  double escape_turn_rad = kPi;
+  double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
   std::string optimize_method = "se2";
@@ -93,6 +97,10 @@ struct ExplorationOptions {
   double refine_angle_rad = degToRad(70.0);  // refine steps: nodes with an open angle at least this large
   // Measurement noise beyond the path integrator.
   double heading_offset_variance_rad2 = degToRad(5.0) * degToRad(5.0) / 12.0;  // υ, pixel quantisation
+  // The robot's map heading after a successful homing trial to node n: "reset" sets it to φ_n + υ (the
+  // paper, eq. 15); "fused" weighs φ_n + υ against the robot's own estimate by their variances
+  // (exploration/heading_fusion.h; a node's heading variance is the robot's when it recorded the node).
+  std::string recalibration = "reset";
   PathIntegratorOptions relative_integrator;  // the odometry node's motion model
   // Budgets (0 = none).
   int max_nodes = 0;
@@ -221,6 +229,10 @@ class ExplorationPlanner {
 
   void recordNode(const Snapshot& view);
   void arriveAt(NodeId node, double heading_offset_rad);
+  // The heading offset to recalibrate with at `node` (υ itself unless fused; heading_fusion.h), and
+  // the robot's heading variance after it.
+  double recalibrationOffset(NodeId node, double heading_offset_rad);
+  double robotHeadingVariance() const;
   void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2);
   void optimizeIfDue();
   // Adds the leg's pose relation, heading and (with the previous leg) triplet; false when there is
@@ -253,6 +265,10 @@ class ExplorationPlanner {
   double start_s_ = 0.0;
   int mapper_waits_ = 0;
   double proximity_ = 0.0;
+  // Heading variances for the fused recalibration: the robot's when it last stood at a node (leg_start_;
+  // the path integrator's heading variance since is added), and each node's when it was recorded.
+  double anchor_heading_variance_ = 0.0;
+  std::map<NodeId, double> node_heading_variance_;
 
   // Where the leg started: the node and the robot's heading offset υ there (with its variance).
   NodeId leg_start_ = -1;
