@@ -52,10 +52,11 @@ planner:
   # re-localisation
   localize_similarity: 0.85
   max_localize_attempts: 6         # one homing trial each; the region's radius doubles every attempt
+  localize_choice: nearest         # of the candidates above localize_similarity: the nearest to the estimate, or the most similar (similarity)
   optimize_every_nodes: 10         # batch optimisation of the whole graph every this many nodes (0: relaxation only)
   optimize_method: se2
   escape_distance_m: 0.08          # after a trial ended by repeated avoidance: turn by escape_turn_deg, drive this far
-  escape_turn_deg: 180.0           # 180: turn round; 0: drive on (the trial's last avoidance episode left the robot facing open space)
+  escape_turn_deg: 0.0             # 0: drive on (the trial's last avoidance episode left the robot facing open space); 180: turn round
   max_record_proximity: 60.0       # raw IR counts above which no node is recorded (keeps nodes clear of obstacles)
   # route following (exploration steps drawn at a node that cannot be extended)
   focus_hops: 4

@@ -48,6 +48,9 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "localize_similarity", "a number in [-1, 1]", formatNumber(localize_similarity));
   }
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
+  if (localize_choice != "similarity" && localize_choice != "nearest") {
+    throwExpected(kWhere, "localize_choice", "similarity or nearest", "'" + localize_choice + "'");
+  }
   requireAtLeast(kWhere, "optimize_every_nodes", optimize_every_nodes, 0);
   requireNonNegative(kWhere, "escape_distance_m", escape_distance_m);
   if (!(std::abs(escape_turn_rad) <= kPi)) {
@@ -80,7 +83,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   r.rejectUnknownKeys({"min_node_distance_m", "max_node_distance_m", "dissimilarity_threshold", "turn_after_node_deg",
                        "extendable_angle_deg", "min_leg_gap_deg", "max_extensions_per_node",
                        "recognition_similarity", "recognition_margin", "min_recognition_distance_m",
-                       "focus_mahalanobis2", "focus_base_radius_m", "localize_similarity", "max_localize_attempts",
+                       "focus_mahalanobis2", "focus_base_radius_m", "localize_similarity", "max_localize_attempts", "localize_choice",
                        "optimize_every_nodes", "optimize_method", "escape_distance_m", "escape_turn_deg", "max_record_proximity", "focus_hops", "p_close_loop", "p_extend", "p_verify", "p_refine", "loop_distance_m",
                        "refine_angle_deg", "heading_offset_stddev_deg", "recalibration", "max_nodes", "max_time_s"});
   ExplorationOptions o;
@@ -98,6 +101,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.focus_base_radius_m = r.optionalDouble("focus_base_radius_m", o.focus_base_radius_m);
   o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
   o.max_localize_attempts = r.optionalInt("max_localize_attempts", o.max_localize_attempts);
+  o.localize_choice = r.optionalString("localize_choice", o.localize_choice);
   o.optimize_every_nodes = r.optionalInt("optimize_every_nodes", o.optimize_every_nodes);
   o.optimize_method = r.optionalString("optimize_method", o.optimize_method);
   o.escape_distance_m = r.optionalDouble("escape_distance_m", o.escape_distance_m);

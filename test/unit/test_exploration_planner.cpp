@@ -76,19 +76,21 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
   const ExplorationOptions o = parseExplorationOptions(YamlReader(n, "test.yaml"));
   EXPECT_NEAR(o.turn_after_node_rad, kPi / 2, 1e-12);
   EXPECT_EQ(o.max_nodes, 12);
-  YAML::Node options = YAML::Load("{recalibration: fused, escape_turn_deg: 0}");
+  YAML::Node options = YAML::Load("{recalibration: fused, escape_turn_deg: 180, localize_choice: similarity}");
   const ExplorationOptions fused = parseExplorationOptions(YamlReader(options, "test.yaml"));
   EXPECT_EQ(fused.recalibration, "fused");
-  EXPECT_EQ(fused.escape_turn_rad, 0.0);
+  EXPECT_NEAR(fused.escape_turn_rad, kPi, 1e-12);
+  EXPECT_EQ(fused.localize_choice, "similarity");
   EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).recalibration, "reset");
-  for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}"}) {
+  for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}"}) {
     try {
       parseExplorationOptions(YamlReader(YAML::Load(refused), "test.yaml"));
       FAIL() << refused;
     } catch (const ConfigError& e) {
       const std::string what = e.what();
       EXPECT_EQ(what.find('\n'), std::string::npos) << what;
-      EXPECT_TRUE(what.find("recalibration") != std::string::npos || what.find("escape_turn") != std::string::npos)
+      EXPECT_TRUE(what.find("recalibration") != std::string::npos || what.find("escape_turn") != std::string::npos ||
+                  what.find("localize_choice") != std::string::npos)
           << what;
     }
   }
@@ -355,7 +357,7 @@ TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
   ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
   EXPECT_FALSE(r.watch);
   EXPECT_NEAR(r.move.turn_rad, o.escape_turn_rad, 1e-12);
-  EXPECT_NEAR(r.move.turn_rad, kPi, 1e-12) << "the default turns round";
+  EXPECT_EQ(r.move.turn_rad, 0.0) << "the default drives on into the open space the avoidance left it facing";
   EXPECT_DOUBLE_EQ(r.move.distance_m, o.escape_distance_m);
   p.onMoveFinished(t, MoveResult::kBlocked, view(1));
   r = p.next(t, view(1));
@@ -380,6 +382,27 @@ TEST_F(Planner, RelocalisationHomesToTheBestMatchingNode) {
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   EXPECT_EQ(r.node, 1);
   EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+}
+
+TEST_F(Planner, RelocalisationCanPreferTheNearestOfTheSimilarNodes) {
+  // A resumed graph: node 0 15 cm away with the robot's very view, node 1 5 cm away with a slightly
+  // different one; both pass localize_similarity.
+  Snapshot near_view = view(5);
+  for (std::size_t i = 0; i < near_view.values.size(); i += 7) near_view.values[i] += 6.0;
+  graph_mapper.addNode(view(5), {0.15, 0.0, 0.0}, 1e-4 * Eigen::Matrix3d::Identity());
+  graph_mapper.addNode(near_view, {0.05, 0.0, 0.0}, 1e-4 * Eigen::Matrix3d::Identity());
+  ASSERT_GT(dCorr(view(5), near_view), testOptions().localize_similarity);
+  ASSERT_LT(dCorr(view(5), near_view), 1.0 - 1e-6);
+  for (const char* choice : {"similarity", "nearest"}) {
+    ExplorationOptions o = testOptions();
+    o.localize_choice = choice;
+    ExplorationPlanner p(o, &mapper, 1);
+    p.start(0.0, {0.0, 0.0, 0.0}, Eigen::Matrix3d::Zero());
+    const ExplorationRequest r = p.next(0.0, view(5));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << choice;
+    EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+    EXPECT_EQ(r.node, std::string(choice) == "nearest" ? 1 : 0) << choice;
+  }
 }
 
 TEST_F(Planner, NodeBudgetEndsTheRun) {

@@ -78,11 +78,15 @@ struct ExplorationOptions {
   // doubles with every attempt (or, when none is similar enough, to the nearest node by the estimate).
   double localize_similarity = 0.85;
   int max_localize_attempts = 6;
+  // Of the candidates at least localize_similarity alike: "similarity" homes to the most similar one,
+  // "nearest" to the one nearest to the pose estimate (in a wide region the most similar view may be a
+  // look-alike a metre away, beyond the homing's catchment; similarity falls with distance anyway).
+  std::string localize_choice = "nearest";
   // After a trial ended by repeated avoidance: turn by escape_turn, drive escape_distance. The trial
   // ends after its last avoidance episode has turned the robot to face open space, so 0 drives on into
-  // that space; 180° turns back towards the obstacle the episode turned away from.
+  // that space; 180° (the earlier behaviour) turns back towards the obstacle the episode turned away from.
   double escape_distance_m = 0.08;
-  double escape_turn_rad = kPi;
+  double escape_turn_rad = 0.0;
   double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
