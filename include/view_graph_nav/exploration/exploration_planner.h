@@ -74,8 +74,9 @@ struct ExplorationOptions {
   double min_recognition_distance_m = 0.06;  // leg length before views are compared with other nodes
   double focus_mahalanobis2 = 5.99;          // 95 % region of the leg covariance (2 dof)
   double focus_base_radius_m = 0.20;
-  // Re-localisation: one homing trial per attempt, to the most similar node in a region whose radius
-  // doubles with every attempt (or, when none is similar enough, to the nearest node by the estimate).
+  // Re-localisation: one homing trial per attempt, to a node similar enough (localize_choice) in a region
+  // whose radius doubles with every attempt (or, when none is similar enough, to the nearest node by the
+  // estimate).
   double localize_similarity = 0.85;
   int max_localize_attempts = 6;
   // Of the candidates at least localize_similarity alike: "similarity" homes to the most similar one,
