@@ -1,3 +1,5 @@
+// fuseHeading and the exploration planner's side of the fused recalibration
+// (ExplorationPlanner::recalibrationOffset; exploration_planner.cpp is near the 600-line limit).
 #include "view_graph_nav/exploration/heading_fusion.h"
 
 #include <cmath>
@@ -5,6 +7,7 @@
 #include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/core/validation.h"
+#include "view_graph_nav/exploration/exploration_planner.h"
 
 namespace vgn {
 
@@ -26,15 +29,6 @@ FusedHeading fuseHeading(double prior_rad, double prior_variance_rad2, double me
   f.variance_rad2 = (1.0 - f.gain) * prior_variance_rad2;
   return f;
 }
-
-}  // namespace vgn
-
-// The exploration planner's side of the fused recalibration (ExplorationPlanner::recalibrationOffset).
-#include <map>
-
-#include "view_graph_nav/exploration/exploration_planner.h"
-
-namespace vgn {
 
 double ExplorationPlanner::robotHeadingVariance() const {
   return anchor_heading_variance_ + relative_.covariance()(2, 2);

@@ -1,8 +1,8 @@
 // Variance-weighted recalibration of the heading at a node (the planner's `recalibration: fused`).
 //
-// At a successful homing trial the paper (§3, eq. 15) sets the robot's map heading to φ_n + υ: the node's
-// recording heading in the map plus the visual heading offset. υ itself is accurate (0.2–0.3° median
-// when the robot stands within a centimetre or two of the snapshot), but φ_n is only as good as the
+// At a successful homing trial the paper (eq. 15) sets the robot's map heading to φ_n + υ: the node's
+// recording heading in the map plus the visual heading offset. υ itself is accurate (0.2–0.3° median at
+// the snapshot's place, about 1° 3 cm from it, in the simulated arenas), but φ_n is only as good as the
 // robot's heading was when node n was recorded: a node recorded at the end of a chain of route-learning
 // legs inherits the chain's odometry drift (≈ 5°/√m of wheel travel for the simulated encoders) until a
 // loop to older nodes reaches the embedding. Resetting to such a node copies its error into the robot.
