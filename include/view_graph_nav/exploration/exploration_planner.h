@@ -74,12 +74,21 @@ struct ExplorationOptions {
   double min_recognition_distance_m = 0.06;  // leg length before views are compared with other nodes
   double focus_mahalanobis2 = 5.99;          // 95 % region of the leg covariance (2 dof)
   double focus_base_radius_m = 0.20;
-  // Re-localisation: one homing trial per attempt, to the most similar node in a region whose radius
-  // doubles with every attempt (or, when none is similar enough, to the nearest node by the estimate).
+  // Re-localisation: one homing trial per attempt, to a node similar enough (localize_choice) in a region
+  // whose radius doubles with every attempt (or, when none is similar enough, to the nearest node by the
+  // estimate).
   double localize_similarity = 0.85;
   int max_localize_attempts = 6;
+  // Of the candidates at least localize_similarity alike: "similarity" homes to the most similar one,
+  // "nearest" to the one nearest to the pose estimate (in a wide region the most similar view may be a
+  // look-alike a metre away, beyond the homing's catchment; similarity falls with distance anyway).
+  std::string localize_choice = "nearest";
+  // After a trial ended by repeated avoidance: turn by escape_turn, drive escape_distance. The trial
+  // ends after its last avoidance episode has turned the robot to face open space, so 0 drives on into
+  // that space; 180° (the earlier behaviour) turns back towards the obstacle the episode turned away from.
   double escape_distance_m = 0.08;
-  double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)  // after a trial ended by repeated avoidance: turn round, drive this far
+  double escape_turn_rad = 0.0;
+  double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
   std::string optimize_method = "se2";
@@ -93,6 +102,10 @@ struct ExplorationOptions {
   double refine_angle_rad = degToRad(70.0);  // refine steps: nodes with an open angle at least this large
   // Measurement noise beyond the path integrator.
   double heading_offset_variance_rad2 = degToRad(5.0) * degToRad(5.0) / 12.0;  // υ, pixel quantisation
+  // The robot's map heading after a successful homing trial to node n: "reset" sets it to φ_n + υ (the
+  // paper, eq. 15); "fused" weighs φ_n + υ against the robot's own estimate by their variances
+  // (exploration/heading_fusion.h; a node's heading variance is the robot's when it recorded the node).
+  std::string recalibration = "reset";
   PathIntegratorOptions relative_integrator;  // the odometry node's motion model
   // Budgets (0 = none).
   int max_nodes = 0;
@@ -227,6 +240,10 @@ class ExplorationPlanner {
 
   void recordNode(const Snapshot& view);
   void arriveAt(NodeId node, double heading_offset_rad);
+  // The heading offset to recalibrate with at `node` (υ itself unless fused; heading_fusion.h), and
+  // the robot's heading variance after it.
+  double recalibrationOffset(NodeId node, double heading_offset_rad);
+  double robotHeadingVariance() const;
   void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2);
   void optimizeIfDue();
   // Adds the leg's pose relation, heading and (with the previous leg) triplet; false when there is
@@ -259,6 +276,10 @@ class ExplorationPlanner {
   double start_s_ = 0.0;
   int mapper_waits_ = 0;
   double proximity_ = 0.0;
+  // Heading variances for the fused recalibration: the robot's when it last stood at a node (leg_start_;
+  // the path integrator's heading variance since is added), and each node's when it was recorded.
+  double anchor_heading_variance_ = 0.0;
+  std::map<NodeId, double> node_heading_variance_;
 
   // Where the leg started: the node and the robot's heading offset υ there (with its variance).
   NodeId leg_start_ = -1;
