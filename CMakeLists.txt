@@ -181,7 +181,8 @@ if(CATKIN_ENABLE_TESTING)
     embedding embedding_costs graph_mapper input_fuzz mapper_journal measurements pose_graph relaxation synthetic_graph
     view_graph view_graph_io)
   set(VGN_UNIT_TESTS_sim
-    arena arena_generator obstacle_avoidance panorama_renderer polar_move ray_caster robot_sensors simulation warping world)
+    arena arena_generator obstacle_avoidance panorama_renderer panorama_renderer_paths polar_move ray_caster robot_sensors
+    simulation warping world)
   set(VGN_UNIT_TESTS_exploration exploration_planner heading_fusion open_angle route_follower route_planner)
   set(VGN_UNIT_TESTS_experiments
     catchment exploration_run figures homing_trial metrics spiral trajectory_io trajectory_reconstruction)
