@@ -14,9 +14,12 @@ RVIZ ?= 0
 SEED ?= 1
 FULL ?= 0
 # make demo: the exploration of section 4 through the nodes, in the 9 m^2 arena; a node budget keeps it
-# to about 3 minutes on 2 cores (FULL=1: no budget, until the planner ends by itself).
+# to about 3 minutes on 2 cores (FULL=1: no node budget, until the planner ends by itself or at the
+# sim-time safety net).
 DEMO_RATE ?= 20
 DEMO_NODES ?= 50
+# FULL=1: the sim-time safety net of `vgn explore` (the run ends by itself, or here at the latest).
+FULL_SIM_TIME_S ?= 20000
 # Real pose graphs for the graph benchmarks (read by path, never committed).
 POSEGRAPH_DIR ?= $(abspath $(CURDIR)/../shared/data/posegraph)
 
@@ -64,7 +67,8 @@ demo: build
 	@mkdir -p $(RESULTS_DIR)
 	$(ROS_ENV) && time roslaunch view_graph_nav exploration.launch \
 	    rviz:=$(if $(filter 1 true,$(RVIZ)),true,false) seed:=$(SEED) rate:=$(DEMO_RATE) \
-	    max_nodes:=$(if $(filter 1 true,$(FULL)),0,$(DEMO_NODES)) output_dir:=$(RESULTS_DIR)/exploration
+	    max_nodes:=$(if $(filter 1 true,$(FULL)),0,$(DEMO_NODES)) \
+	    max_time_s:=$(if $(filter 1 true,$(FULL)),$(FULL_SIM_TIME_S),0) output_dir:=$(RESULTS_DIR)/exploration
 	@echo
 	@echo "demo results: $(RESULTS_DIR)/exploration (figures: fig8.png, fig9.png, fig10a.png; summary.yaml; *.tum; graph.yaml)"
 	@cat $(RESULTS_DIR)/exploration/summary.yaml
