@@ -87,7 +87,7 @@ vgn_add_layer(motion
   DEPENDS core robot vision)
 vgn_add_layer(graph
   SOURCES
-    src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/embedding_init.cpp src/graph/graph_mapper.cpp
+    src/graph/embedding.cpp src/graph/embedding_costs.cpp src/graph/embedding_init.cpp src/graph/graph_mapper.cpp src/graph/mapper_options.cpp
     src/graph/mapper_journal.cpp src/graph/measurements.cpp src/graph/pose_graph.cpp src/graph/pose_graph_io.cpp
     src/graph/relaxation.cpp src/graph/relaxation_loop.cpp src/graph/relaxation_window.cpp src/graph/solve_outcome.cpp
     src/graph/synthetic_graph.cpp src/graph/view_graph.cpp src/graph/view_graph_io.cpp src/graph/view_graph_io_fast.cpp

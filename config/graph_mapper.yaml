@@ -6,6 +6,11 @@ tf_future_s: 0.1              # the correction is stamped this far ahead, as REP
 move_threshold_m: 1.0e-4      # relaxation: a node that moved more queues its neighbours (eq. 19)
 total_move_threshold_m: 1.0e-5
 max_node_updates: 200         # relaxation cap per measurement
+relaxation: sweep             # sweep (eq. 19 node by node) | window (one Ceres problem over window_hops edges)
+window_hops: 2
+loop_closure_hops: 0          # > 0: a new edge closing a loop longer than this escalates (0 = off)
+loop_closure_action: loop_window  # loop_window (the loop's nodes + 2 hops) | batch (eqs 10 + 18)
+loop_max_iterations: 50
 max_iterations: 200           # batch optimisation (optimize service)
 node_marker_size_m: 0.03
 snapshot_pixels: 72           # the camera's pixel count (robot.yaml camera.pixels); add_node refuses other lengths

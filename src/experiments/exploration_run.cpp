@@ -10,6 +10,7 @@
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/experiments/in_process_rig.h"
+#include "view_graph_nav/graph/mapper_options.h"
 
 namespace vgn {
 
@@ -28,6 +29,11 @@ void ExplorationRunOptions::validate() const {
     throw InvalidArgument("ExplorationRunOptions: control_rate_hz and snapshot_rate_hz: expected at most "
                           "1 / simulation.step_s");
   }
+}
+
+double safetyNetS(double limit_s, double planner_max_time_s) {
+  if (planner_max_time_s <= 0.0) return limit_s;
+  return std::max(limit_s, planner_max_time_s + kBudgetOverrunS);
 }
 
 ExplorationRunOptions loadExplorationRunOptions(const std::string& config_dir) {
@@ -54,11 +60,7 @@ ExplorationRunOptions loadExplorationRunOptions(const std::string& config_dir) {
   // graph_mapper.yaml holds node keys (frames, rates) as well; its parser in the ROS layer checks them.
   const std::string mapper_file = config_dir + "/graph_mapper.yaml";
   const YamlReader m(loadYamlFile(mapper_file), mapper_file);
-  o.mapper.relaxation.move_threshold_m = m.positiveDouble("move_threshold_m", o.mapper.relaxation.move_threshold_m);
-  o.mapper.relaxation.total_move_threshold_m =
-      m.positiveDouble("total_move_threshold_m", o.mapper.relaxation.total_move_threshold_m);
-  o.mapper.relaxation.max_node_updates = m.positiveInt("max_node_updates", o.mapper.relaxation.max_node_updates);
-  o.mapper.batch.max_iterations = m.positiveInt("max_iterations", o.mapper.batch.max_iterations);
+  parseMapperSolverKeys(m, &o.mapper);
   return o;
 }
 
@@ -81,7 +83,8 @@ ExplorationRecord runExploration(const Arena& arena, const RobotDescription& rob
   record.arena = arena;
   record.seed = seed;
   record.world_from_map = sim.pose();
-  const long max_steps = std::lround(options.max_sim_time_s / rig.sim_options.step_s);
+  const long max_steps =
+      std::lround(safetyNetS(options.max_sim_time_s, options.planner.max_time_s) / rig.sim_options.step_s);
   // The uncalibrated estimate: the same encoder stream integrated by a second odometry that is never
   // corrected (the odometry node's own output; map → odom is what recalibration changes).
   ExecutorHooks hooks;

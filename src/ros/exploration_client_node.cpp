@@ -144,12 +144,15 @@ bool ExplorationClient::run() {
     next_sample_s_ = start_s;
     sampling_ = true;  // from now on onOdometry samples the trajectories
   }
+  const double safety_net_s = safetyNetS(options_.sim_time_limit_s, options_.max_time_s);
+  bool safety_net = false;
   while (ros::ok() && !explore_.getState().isDone()) {
     const double now_s = ros::Time::now().toSec();
-    if (now_s - start_s > options_.sim_time_limit_s) {
-      ROS_WARN("exploration_client: sim time limit %.0f s reached; cancelling the goal", options_.sim_time_limit_s);
+    if (now_s - start_s > safety_net_s) {
+      ROS_WARN("exploration_client: sim time limit %.0f s reached; cancelling the goal", safety_net_s);
       explore_.cancelGoal();
       explore_.waitForResult(ros::Duration(30.0));
+      safety_net = true;
       break;
     }
     ros::WallDuration(0.01).sleep();
@@ -173,7 +176,11 @@ bool ExplorationClient::run() {
     record.status.homing_successes = result->homing_successes;
     record.status.relocalizations = result->relocalizations;
     record.status.refused_calls = result->refused_calls;
-    record.status.end_reason = result->end_reason;
+    // The explorer reads a cancel as `paused`; cancelled by the safety net, the run ended as the
+    // in-process runner's does at its limit.
+    record.status.end_reason = safety_net ? "sim_time_limit" : result->end_reason;
+  } else if (safety_net) {
+    record.status.end_reason = "sim_time_limit";
   } else {
     record.status.end_reason = "no_result";
   }

@@ -16,11 +16,7 @@ namespace vgn {
 namespace {
 
 GraphMapperOptions mapperOptions(const GraphMapperNodeOptions& o) {
-  GraphMapperOptions m;
-  m.relaxation.move_threshold_m = o.move_threshold_m;
-  m.relaxation.total_move_threshold_m = o.total_move_threshold_m;
-  m.relaxation.max_node_updates = o.max_node_updates;
-  m.batch.max_iterations = o.max_iterations;
+  GraphMapperOptions m = o.solver;
   m.snapshot_pixels = o.snapshot_pixels;
   return m;
 }

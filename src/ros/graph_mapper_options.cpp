@@ -1,6 +1,7 @@
 #include "view_graph_nav/ros/graph_mapper_options.h"
 
 #include "view_graph_nav/core/yaml_params.h"
+#include "view_graph_nav/graph/mapper_options.h"
 #include "view_graph_nav/ros/node_keys.h"
 
 namespace vgn {
@@ -13,10 +14,7 @@ GraphMapperNodeOptions parseGraphMapperNodeOptions(const YAML::Node& node, const
   o.odom_frame = r.optionalString("odom_frame", o.odom_frame);
   o.tf_rate_hz = r.positiveDouble("tf_rate_hz", o.tf_rate_hz);
   o.tf_future_s = r.nonNegativeDouble("tf_future_s", o.tf_future_s);
-  o.move_threshold_m = r.positiveDouble("move_threshold_m", o.move_threshold_m);
-  o.total_move_threshold_m = r.positiveDouble("total_move_threshold_m", o.total_move_threshold_m);
-  o.max_node_updates = r.positiveInt("max_node_updates", o.max_node_updates);
-  o.max_iterations = r.positiveInt("max_iterations", o.max_iterations);
+  parseMapperSolverKeys(r, &o.solver);
   o.node_marker_size_m = r.positiveDouble("node_marker_size_m", o.node_marker_size_m);
   o.graph_file = r.optionalString("graph_file", o.graph_file);
   o.journal = r.optionalString("journal", o.journal);

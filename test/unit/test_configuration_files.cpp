@@ -189,6 +189,35 @@ TEST(NodeOptions, ExplorerRefusesInvalidValuesNamingTheKey) {
             std::string::npos);
 }
 
+// The mapper's solver keys, shared by the node and the in-process runs.
+TEST(GraphMapperOptions, SolverKeysSelectRelaxationAndLoopClosures) {
+  YAML::Node n = loadYamlFile(kConfig + "/graph_mapper.yaml");
+  GraphMapperNodeOptions o = parseGraphMapperNodeOptions(n, "m");
+  EXPECT_EQ(o.solver.relaxation.method, RelaxationMethod::kNodeSweep);
+  n["relaxation"] = "window";
+  n["window_hops"] = 3;
+  n["loop_closure_hops"] = 12;
+  n["loop_closure_action"] = "batch";
+  n["max_node_updates"] = 77;
+  o = parseGraphMapperNodeOptions(n, "m");
+  EXPECT_EQ(o.solver.relaxation.method, RelaxationMethod::kWindow);
+  EXPECT_EQ(o.solver.relaxation.window_hops, 3);
+  EXPECT_EQ(o.solver.relaxation.loop_closure_hops, 12);
+  EXPECT_EQ(o.solver.relaxation.loop_closure_action, LoopClosureAction::kBatch);
+  EXPECT_EQ(o.solver.relaxation.max_node_updates, 77);
+  n["relaxation"] = "gauss-seidel";
+  EXPECT_NE(errorOf([&] { parseGraphMapperNodeOptions(n, "m"); }).find("m: relaxation: expected sweep or window, got 'gauss-seidel'"),
+            std::string::npos);
+  n["relaxation"] = "sweep";
+  n["loop_closure_hops"] = -1;
+  EXPECT_NE(errorOf([&] { parseGraphMapperNodeOptions(n, "m"); }).find("m: loop_closure_hops: expected an integer >= 0"),
+            std::string::npos);
+  n["loop_closure_hops"] = 0;
+  n["loop_closure_action"] = "global";
+  EXPECT_NE(errorOf([&] { parseGraphMapperNodeOptions(n, "m"); }).find("loop_closure_action: expected loop_window or batch"),
+            std::string::npos);
+}
+
 TEST(RobotDescription, RefusesBadValuesNamingFileAndKey) {
   YAML::Node n = loadYamlFile(kConfig + "/robot.yaml");
   n["drive"]["wheel_base_m"] = -0.05;

@@ -119,6 +119,22 @@ TEST(ExplorationRun, StartInsideAnObstacleIsRefused) {
   EXPECT_THROW(runExploration(arena, robot, inside, runOptions(3), 1), InvalidArgument);
 }
 
+// make demo FULL=1 gives the planner the same time budget as the safety net: the net must leave the
+// budget room to end the run, which then reads time_budget, not sim_time_limit.
+TEST(ExplorationRun, SafetyNetLeavesThePlannersBudgetRoomToEnd) {
+  EXPECT_DOUBLE_EQ(safetyNetS(20000.0, 0.0), 20000.0);  // no budget: the limit as set
+  EXPECT_DOUBLE_EQ(safetyNetS(20000.0, 100.0), 20000.0);
+  EXPECT_DOUBLE_EQ(safetyNetS(20000.0, 20000.0), 20000.0 + kBudgetOverrunS);
+  const Arena arena = smallArena();
+  ExplorationRunOptions o = runOptions(0);
+  o.planner.max_time_s = 40.0;
+  o.max_sim_time_s = 40.0;
+  const ExplorationRecord r = runExploration(arena, RobotDescription{}, arena.start, o, 3);
+  EXPECT_EQ(r.status.end_reason, "time_budget");
+  EXPECT_GE(r.sim_time_s, 40.0);
+  EXPECT_LT(r.sim_time_s, 40.0 + kBudgetOverrunS);
+}
+
 TEST(ExplorationRun, InvalidOptionsAreRefusedBeforeRunning) {
   const Arena arena = smallArena();
   ExplorationRunOptions o = runOptions(3);

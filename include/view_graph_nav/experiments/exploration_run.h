@@ -47,6 +47,13 @@ struct ExplorationRunOptions {
   void validate() const;
 };
 
+// The sim time at which a run is stopped from outside (in process: max_sim_time_s; the exploration
+// client: its sim_time_limit_s): the limit, but never before a planner budget max_time_s has had room to
+// end the run itself (the planner checks its budget between steps, so a step may run past it). A run
+// that ends at its budget reads `time_budget`, one stopped by the safety net `sim_time_limit`.
+constexpr double kBudgetOverrunS = 600.0;
+double safetyNetS(double limit_s, double planner_max_time_s);
+
 // The run's options from a config folder of the shipped node configs, so that the in-process run
 // behaves like the nodes: explorer.yaml (section `planner`), homing.yaml (the homing controller and its
 // move), odometry.yaml (the odometry node's and the planner's relative integrator) and graph_mapper.yaml

@@ -7,6 +7,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "view_graph_nav/graph/graph_mapper.h"
+
 namespace vgn {
 
 struct GraphMapperNodeOptions {
@@ -14,10 +16,9 @@ struct GraphMapperNodeOptions {
   std::string odom_frame = "odom";
   double tf_rate_hz = 20.0;          // map → odom publication rate
   double tf_future_s = 0.1;          // stamp the correction this far ahead (tf lookups just after it)
-  double move_threshold_m = 1e-4;    // relaxation: a node moving more queues its neighbours
-  double total_move_threshold_m = 1e-5;
-  int max_node_updates = 200;        // relaxation cap per measurement
-  int max_iterations = 200;          // batch solver iterations
+  // Relaxation and batch keys (graph/mapper_options.h: move_threshold_m, max_node_updates, relaxation,
+  // loop_closure_hops, ..., max_iterations), shared with the in-process runs.
+  GraphMapperOptions solver;
   double node_marker_size_m = 0.03;
   std::string graph_file;            // loaded at start-up when not empty (as load_graph; a refused file ends the node)
   // Crash-safe persistence (graph/mapper_journal.h): every accepted operation is appended to this file
