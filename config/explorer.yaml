@@ -34,6 +34,7 @@ routes:
   localize_similarity: 0.85        # d_corr a localisation candidate must reach (else the nearest node)
   localize_radius_m: 0.2           # first localisation region around the estimate (doubles every attempt)
   localize_mahalanobis2: 5.99
+  localize_choice: nearest         # of the candidates above localize_similarity: the nearest to the estimate, or the most similar (similarity)
 planner:
   # route learning (paper §4; notes §6/§7)
   min_node_distance_m: 0.12        # d_min

@@ -42,22 +42,16 @@ ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
   bool untried = false;
   for (const LocalizeCandidate& c : candidates) untried = untried || failed_targets_.count(c.node) == 0;
   if (!untried) failed_targets_.clear();
-  std::vector<LocalizeCandidate> alike;  // similar enough, not the node a trial just failed to reach
-  for (const LocalizeCandidate& c : candidates) {
-    if (c.similarity < options_.localize_similarity) break;  // sorted, best first
-    if (failed_targets_.count(c.node) == 0) alike.push_back(c);
-  }
-  double best = 0.0;
-  if (!alike.empty()) {
-    const NodeId chosen = options_.localize_choice == "nearest"
-                              ? planner_detail::nearestCandidate(mapper_->graph(), alike, pose.position(), {}, &best)
-                              : alike.front().node;
-    double similarity = 0.0;
-    for (const LocalizeCandidate& c : alike) similarity = c.node == chosen ? c.similarity : similarity;
+  double similarity = 0.0;  // similar enough, not the node a trial just failed to reach
+  const NodeId chosen = planner_detail::similarCandidate(mapper_->graph(), candidates, options_.localize_similarity,
+                                                         failed_targets_, options_.localize_choice, pose.position(),
+                                                         &similarity);
+  if (chosen >= 0) {
     return homeTo(chosen, ExplorationStep::kRelocalize,
                   "relocalize: home to " + nodeName(chosen) + " (d_corr " + formatNumber(similarity) + ")");
   }
   // No view is similar enough: the nearest node by the estimate, with its metric vector.
+  double best = 0.0;
   const NodeId nearest =
       planner_detail::nearestCandidate(mapper_->graph(), candidates, pose.position(), failed_targets_, &best);
   if (nearest < 0) return relocalize(view);  // an empty region: the next attempt widens it

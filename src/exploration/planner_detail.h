@@ -45,5 +45,23 @@ inline NodeId nearestCandidate(const ViewGraph& graph, const std::vector<Localiz
   return nearest;
 }
 
+// Re-localisation: of the candidates at least `min_similarity` alike (sorted best first, as localize
+// answers) and not in `excluded`, the nearest to `from` (choice "nearest") or the most similar (any
+// other choice); −1 when none is alike enough. Its similarity in *similarity.
+inline NodeId similarCandidate(const ViewGraph& graph, const std::vector<LocalizeCandidate>& candidates,
+                               double min_similarity, const std::set<NodeId>& excluded, const std::string& choice,
+                               const Eigen::Vector2d& from, double* similarity) {
+  std::vector<LocalizeCandidate> alike;
+  for (const LocalizeCandidate& c : candidates) {
+    if (c.similarity < min_similarity) break;
+    if (excluded.count(c.node) == 0) alike.push_back(c);
+  }
+  if (alike.empty()) return -1;
+  double distance = 0.0;
+  const NodeId chosen = choice == "nearest" ? nearestCandidate(graph, alike, from, {}, &distance) : alike.front().node;
+  for (const LocalizeCandidate& c : alike) *similarity = c.node == chosen ? c.similarity : *similarity;
+  return chosen;
+}
+
 }  // namespace planner_detail
 }  // namespace vgn

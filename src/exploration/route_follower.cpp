@@ -175,11 +175,13 @@ ExplorationRequest RouteFollower::localize(const Snapshot& view) {
   ++localize_attempts_;
   const std::vector<LocalizeCandidate> candidates =
       mapper_->localize(view, pose, kLocalizeCovariance, options_.localize_mahalanobis2, radius);
-  for (const LocalizeCandidate& c : candidates) {
-    if (c.similarity < options_.localize_similarity) break;  // sorted, best first
-    if (failed_localize_.count(c.node) != 0) continue;
+  double similarity = 0.0;
+  const NodeId chosen = planner_detail::similarCandidate(mapper_->graph(), candidates, options_.localize_similarity,
+                                                         failed_localize_, options_.localize_choice, pose.position(),
+                                                         &similarity);
+  if (chosen >= 0) {
     ++status_.localizations;
-    return homeTo(c.node, "relocalize: home to " + nodeName(c.node) + " (d_corr " + formatNumber(c.similarity) + ")");
+    return homeTo(chosen, "relocalize: home to " + nodeName(chosen) + " (d_corr " + formatNumber(similarity) + ")");
   }
   double best = 0.0;
   const NodeId nearest =

@@ -53,6 +53,9 @@ void RoutePlannerOptions::validate() const {
   requirePositive(kWhere, "localize_radius_m", localize_radius_m);
   requireAtLeast(kWhere, "shortcut_cost_factor", shortcut_cost_factor, "1", 1.0);
   requireNonNegative(kWhere, "localize_mahalanobis2", localize_mahalanobis2);
+  if (localize_choice != "similarity" && localize_choice != "nearest") {
+    throwExpected(kWhere, "localize_choice", "similarity or nearest", "'" + localize_choice + "'");
+  }
 }
 
 RoutePlannerOptions parseRoutePlannerOptions(const YamlReader& r) {
@@ -69,6 +72,7 @@ RoutePlannerOptions parseRoutePlannerOptions(const YamlReader& r) {
   o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
   o.localize_radius_m = r.positiveDouble("localize_radius_m", o.localize_radius_m);
   o.localize_mahalanobis2 = r.nonNegativeDouble("localize_mahalanobis2", o.localize_mahalanobis2);
+  o.localize_choice = r.optionalString("localize_choice", o.localize_choice);
   r.finish();
   rethrowAsConfigError(r.source(), [&] { o.validate(); });
   return o;

@@ -143,6 +143,28 @@ TEST_F(Follower, UnknownStartLocalisesFirst) {
   EXPECT_TRUE(f.status().success);
 }
 
+// Re-localisation among look-alikes: node 7, 5 cm from the robot, shows almost the view of node 3,
+// 18 cm away; `nearest` (the default) homes to node 7, `similarity` to the more alike node 3.
+TEST_F(Follower, RelocalisesToTheNearestOfTheAlikeCandidates) {
+  Snapshot near = view(3);
+  for (std::size_t i = 0; i < near.values.size(); i += 9) near.values[i] += 6.0;
+  graph_mapper.addNode(near, Pose2{0.55, 0.12, 0.0}, 1e-6 * Eigen::Matrix3d::Identity());
+  graph_mapper.markEdge(7, 2, EdgeKind::kTraversable);
+  for (const std::string choice : {"nearest", "similarity"}) {
+    RoutePlannerOptions o;
+    o.localize_choice = choice;
+    RouteFollower f(o, &mapper);
+    odom = Pose2{0.6, 0.1, 0.0};
+    f.start(t, {4, std::nullopt}, -1, odom);
+    const ExplorationRequest r = f.next(t, view(3));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << choice;
+    EXPECT_EQ(r.node, choice == "nearest" ? 7 : 3) << choice << ": " << r.description;
+  }
+  RoutePlannerOptions bad;
+  bad.localize_choice = "closest";
+  EXPECT_THROW(bad.validate(), InvalidArgument);
+}
+
 TEST_F(Follower, RefusedGoalsFinishAtOnceWithTheReason) {
   RouteFollower f(RoutePlannerOptions{}, &mapper);
   f.start(t, {-1, Eigen::Vector2d(5.0, 5.0)}, 0, odom);

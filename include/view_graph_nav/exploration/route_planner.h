@@ -66,6 +66,10 @@ struct RoutePlannerOptions {
   double localize_similarity = 0.85;     // d_corr a localisation candidate must reach
   double localize_radius_m = 0.2;        // the first localisation region (doubles with every attempt)
   double localize_mahalanobis2 = 5.99;
+  // Which of the candidates above localize_similarity a re-localisation homes to: `nearest` (by the
+  // estimate) or the most `similarity`-alike — as ExplorationOptions::localize_choice; in a cluttered
+  // arena the most similar view is often a look-alike a metre away.
+  std::string localize_choice = "nearest";
 
   // Throws InvalidArgument naming the first offending field.
   void validate() const;
