@@ -37,6 +37,7 @@ void ExplorationOptions::validate() const {
   requireAngle("refine_angle", refine_angle_rad, kTwoPi);
   requireNonNegative(kWhere, "min_leg_gap_rad", min_leg_gap_rad);
   requireAtLeast(kWhere, "max_extensions_per_node", max_extensions_per_node, 1);
+  requireAtLeast(kWhere, "max_failed_extensions", max_failed_extensions, 0);
   if (!(recognition_similarity >= -1.0 && recognition_similarity <= 1.0)) {
     throwExpected(kWhere, "recognition_similarity", "a number in [-1, 1]", formatNumber(recognition_similarity));
   }
@@ -88,6 +89,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.extendable_angle_rad = degToRad(r.optionalDouble("extendable_angle_deg", radToDeg(o.extendable_angle_rad)));
   o.min_leg_gap_rad = degToRad(r.optionalDouble("min_leg_gap_deg", radToDeg(o.min_leg_gap_rad)));
   o.max_extensions_per_node = r.optionalInt("max_extensions_per_node", o.max_extensions_per_node);
+  o.max_failed_extensions = r.optionalInt("max_failed_extensions", o.max_failed_extensions);
   o.recognition_similarity = r.optionalDouble("recognition_similarity", o.recognition_similarity);
   o.recognition_margin = r.optionalDouble("recognition_margin", o.recognition_margin);
   o.min_recognition_distance_m = r.optionalDouble("min_recognition_distance_m", o.min_recognition_distance_m);

@@ -216,6 +216,10 @@ void ExplorationPlanner::resetLegAt(NodeId node, double heading_offset_rad, doub
 
 bool ExplorationPlanner::extendable(NodeId node) {
   if (extensionsOf(node) >= options_.max_extensions_per_node) return false;
+  if (options_.max_failed_extensions > 0) {
+    const auto it = failed_extensions_.find(node);
+    if (it != failed_extensions_.end() && it->second >= options_.max_failed_extensions) return false;
+  }
   return openAngle(node, true).gap_rad >= options_.extendable_angle_rad;
 }
 
@@ -457,6 +461,7 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
   }
   try {
     if (result == MoveResult::kStopped && recognised >= 0) {
+      if (leg_start_ >= 0) ++failed_extensions_[leg_start_];
       status_.current_node = -1;
       recognised_leg_ = true;
       queued_ = homeTo(recognised, ExplorationStep::kCloseLoop,
@@ -487,6 +492,7 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       duplicate = duplicate || angularDistance(b, leg_direction_map_rad_) < kDuplicateDeadEndRad;
     }
     if (!duplicate) mapper_->addDeadEnd(start, leg_direction_map_rad_);
+    ++failed_extensions_[start];
     status_.current_node = -1;
     // Back along the leg first (the way is known to be free; a homing trial that starts in front of the
     // obstacle would begin with an avoidance episode), then home to the node.

@@ -82,7 +82,10 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
   EXPECT_NEAR(fused.escape_turn_rad, kPi, 1e-12);
   EXPECT_EQ(fused.localize_choice, "similarity");
   EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).recalibration, "reset");
-  for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}"}) {
+  EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).max_failed_extensions, 0);
+  EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{max_failed_extensions: 2}"), "test.yaml")).max_failed_extensions, 2);
+  for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}",
+                              "{max_failed_extensions: -1}"}) {
     try {
       parseExplorationOptions(YamlReader(YAML::Load(refused), "test.yaml"));
       FAIL() << refused;
@@ -90,7 +93,8 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
       const std::string what = e.what();
       EXPECT_EQ(what.find('\n'), std::string::npos) << what;
       EXPECT_TRUE(what.find("recalibration") != std::string::npos || what.find("escape_turn") != std::string::npos ||
-                  what.find("localize_choice") != std::string::npos)
+                  what.find("localize_choice") != std::string::npos ||
+                  what.find("max_failed_extensions") != std::string::npos)
           << what;
     }
   }
@@ -447,6 +451,67 @@ TEST_F(Planner, NodeBudgetEndsTheRun) {
   // A finished planner keeps answering the same.
   EXPECT_EQ(p.next(t, view(1)).end_reason, "node_budget");
   EXPECT_THROW(p.start(t, {}, Eigen::Matrix3d::Zero(), -1), InvalidArgument);
+}
+
+// One extension leg from the node the robot stands at (the pose `*pose`), blocked after `distance`
+// (less than min_recognition_distance_m, so the robot homes straight back), and the successful trial
+// back to the node. Returns the extension request.
+ExplorationRequest blockedLegAndBack(ExplorationPlanner* p, double* t, Pose2* pose, double distance) {
+  const ExplorationRequest r = p->next(*t, view(0));
+  if (r.type != ExplorationRequest::Type::kMove) return r;
+  const Pose2 turned = turnInPlace(p, t, *pose, r.move.turn_rad);
+  const Pose2 hit = driveStraight(p, t, turned, distance);
+  p->onMoveFinished(*t, MoveResult::kBlocked, view(3));
+  const ExplorationRequest back = p->next(*t, view(3));
+  EXPECT_EQ(back.type, ExplorationRequest::Type::kHome);
+  p->onOdometry(*t, turned, 1e-4 * Eigen::Matrix3d::Identity());  // back at the node
+  p->onHomeFinished(*t, {true, 0.0, ""}, view(0));
+  *pose = turned;
+  (void)hit;
+  return r;
+}
+
+TEST_F(Planner, ANodeWhoseExtensionsKeepFailingIsNoLongerExtendableAndTheRunEndsExplored) {
+  // A lone node boxed in: every leg is blocked at once. With a small extendable angle its open angle
+  // stays large enough through the single dead-end bearings, so without max_failed_extensions only
+  // max_extensions_per_node ends the retries.
+  ExplorationOptions o = testOptions();
+  o.extendable_angle_rad = degToRad(60.0);
+  o.max_extensions_per_node = 6;
+  o.max_failed_extensions = 2;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  Pose2 pose;
+  p.start(t, pose, Eigen::Matrix3d::Zero());
+  int legs = 0;
+  ExplorationRequest r;
+  for (;;) {
+    r = blockedLegAndBack(&p, &t, &pose, 0.02);
+    if (r.type != ExplorationRequest::Type::kMove) break;
+    ASSERT_LE(++legs, 6);
+    if (legs < 2) {
+      EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kExtendable);
+    }
+  }
+  EXPECT_EQ(legs, 2);
+  EXPECT_EQ(graph_mapper.graph().node(0).dead_end_bearings_rad.size(), 2u);
+  EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kDeadEnd);
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+  EXPECT_EQ(r.end_reason, "explored");
+  // Off (0, the paper): the same node is retried until max_extensions_per_node.
+  GraphMapper other_graph;
+  InProcessMapper other{&other_graph};
+  o.max_failed_extensions = 0;
+  ExplorationPlanner q(o, &other, 1);
+  t = 0.0;
+  pose = {};
+  q.start(t, pose, Eigen::Matrix3d::Zero());
+  legs = 0;
+  while (blockedLegAndBack(&q, &t, &pose, 0.02).type == ExplorationRequest::Type::kMove) {
+    ASSERT_LE(++legs, 6);
+  }
+  EXPECT_EQ(legs, 6);
+  EXPECT_EQ(q.status().end_reason, "explored");
 }
 
 // A mapper that is down: every call throws MapperUnavailable.

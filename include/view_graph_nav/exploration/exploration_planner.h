@@ -68,6 +68,9 @@ struct ExplorationOptions {
   double extendable_angle_rad = degToRad(100.0);  // largest open angle that makes a node extendable
   double min_leg_gap_rad = degToRad(40.0);   // a β-turned leg must keep this much from the node's other bearings
   int max_extensions_per_node = 6;
+  // Extends the paper: a node from which this many extension legs found nothing new (blocked, or
+  // homing to a node already in the graph) is no longer extendable, whatever its open angle. 0 = off.
+  int max_failed_extensions = 0;
   // Route integration.
   double recognition_similarity = 0.92;      // d_corr to a focus node that starts a homing trial
   double recognition_margin = 0.01;          // and it must beat the start node's d_corr by this much
@@ -300,6 +303,7 @@ class ExplorationPlanner {
   ExplorationStep route_step_ = ExplorationStep::kNone;
   NodeId route_other_ = -1;      // close-loop / verify steps: the node to try from the route's end
   std::map<NodeId, int> extensions_;
+  std::map<NodeId, int> failed_extensions_;  // extension legs from a node that recorded no new node
   std::map<NodeId, std::vector<double>> closed_directions_;  // map-frame directions of legs that found a neighbour
   std::set<std::pair<NodeId, NodeId>> tried_pairs_;
   std::set<NodeId> tried_verify_;
