@@ -178,7 +178,8 @@ if(CATKIN_ENABLE_TESTING)
   set(VGN_UNIT_TESTS_vision snapshot_ops)
   set(VGN_UNIT_TESTS_motion combined_homing diff_drive motion_model path_integrator wheel_odometry)
   set(VGN_UNIT_TESTS_graph
-    embedding embedding_costs graph_mapper input_fuzz mapper_journal measurements pose_graph relaxation synthetic_graph
+    embedding embedding_costs graph_mapper input_fuzz mapper_journal measurements pose_graph pose_graph_two_hop relaxation
+    synthetic_graph
     view_graph view_graph_io)
   set(VGN_UNIT_TESTS_sim
     arena arena_generator obstacle_avoidance panorama_renderer panorama_renderer_paths polar_move ray_caster robot_sensors

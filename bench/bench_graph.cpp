@@ -15,7 +15,8 @@
 //    also gives an RMS position error). The triplet batch runs twice: with the first-order variances
 //    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance),
 //    and a third time extended (poseGraphEmbeddingOptions: leg-length terms, measurement variance floor,
-//    heading-first start). The replays: the node sweep and the window as they are, and with the
+//    heading-first start; on the import of poseGraphImportOptions, with two-hop triplets, as the Ceres
+//    window replays). The replays: the node sweep and the window as they are, and with the
 //    loop-closure check (RelaxationOptions::loop_closure_hops, here VGN_LOOP_HOPS or 8) escalating to
 //    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch;
 //    counters escalations, us_per_node (mean relaxation time per arriving node) and max_ms_per_node.
@@ -356,7 +357,13 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     state.SkipWithError(e.what());
     return;
   }
-  const ViewGraph imported = viewGraphFromPoseGraph(pg);
+  // The paper's triplets for the paper's objective, the SE(2) baseline and the node sweep; the extended
+  // objective (the extended batch and the Ceres windows) gets the extension's import (two-hop triplets).
+  const bool extended_import = method == Method::kTripletBatchExtended || method == Method::kRelaxationWindow ||
+                               method == Method::kRelaxationLoopWindow || method == Method::kRelaxationLoopWildfire ||
+                               method == Method::kRelaxationLoopBatch;
+  const ViewGraph imported =
+      viewGraphFromPoseGraph(pg, extended_import ? poseGraphImportOptions() : PoseGraphImportOptions{});
   EmbeddingOptions options;
   options.max_iterations = 500;
   for (auto _ : state) {

@@ -221,6 +221,22 @@ void tripletJacobians(const Pose2& a, const Pose2& b, Eigen::Matrix<double, 4, 3
   }
 }
 
+void composeWithCovariance(const Pose2& a, const Eigen::Matrix3d& cov_a, const Pose2& b, const Eigen::Matrix3d& cov_b,
+                           Pose2* c, Eigen::Matrix3d* cov_c) {
+  // C = (t_A + R(θ_A) t_B, θ_A + θ_B).
+  const double cs = std::cos(a.theta);
+  const double sn = std::sin(a.theta);
+  Eigen::Matrix3d j_a;
+  j_a << 1.0, 0.0, -sn * b.x - cs * b.y,  //
+      0.0, 1.0, cs * b.x - sn * b.y,      //
+      0.0, 0.0, 1.0;
+  Eigen::Matrix3d j_b = Eigen::Matrix3d::Identity();
+  j_b.topLeftCorner<2, 2>() = rotation(a.theta);
+  *c = compose(a, b);
+  const Eigen::Matrix3d m = j_a * cov_a * j_a.transpose() + j_b * cov_b * j_b.transpose();
+  *cov_c = 0.5 * (m + m.transpose());
+}
+
 TripletMeasurement composeTriplet(NodeId i, NodeId j, NodeId k, const Pose2& a, const Eigen::Matrix3d& cov_a,
                                   const Pose2& b, const Eigen::Matrix3d& cov_b) {
   TripletMeasurement t;
@@ -267,6 +283,47 @@ void requireImportOptions(const PoseGraphImportOptions& options) {
     throw InvalidArgument("PoseGraphImportOptions: max_triplets_per_node must be >= 0, got " +
                           std::to_string(options.max_triplets_per_node));
   }
+  if (options.two_hop_triplets_per_edge < 0) {
+    throw InvalidArgument("PoseGraphImportOptions: two_hop_triplets_per_edge must be >= 0, got " +
+                          std::to_string(options.two_hop_triplets_per_edge));
+  }
+}
+
+// A two-hop triplet (i, u, w): edge f = i–u, edge e = u–v, edge g = v–w.
+struct TwoHop {
+  int e, u, f, g;
+};
+
+int otherEnd(const PoseGraphEdge& edge, int v) { return edge.from == v ? edge.to : edge.from; }
+
+// The two-hop triplets of every edge end, at most `cap` each, by increasing |f − e| + |g − e|.
+std::vector<TwoHop> twoHopTriplets(const PoseGraph2D& graph, const std::vector<std::vector<int>>& incident, int cap) {
+  std::vector<TwoHop> out;
+  if (cap == 0) return out;
+  std::vector<std::pair<int, TwoHop>> candidates;
+  for (std::size_t es = 0; es < graph.edges.size(); ++es) {
+    const int e = static_cast<int>(es);
+    for (const int u : {graph.edges[es].from, graph.edges[es].to}) {
+      const int v = otherEnd(graph.edges[es], u);
+      candidates.clear();
+      for (int f : incident[static_cast<std::size_t>(u)]) {
+        if (f == e) continue;
+        const int i = otherEnd(graph.edges[static_cast<std::size_t>(f)], u);
+        for (int g : incident[static_cast<std::size_t>(v)]) {
+          if (g == e) continue;
+          const int w = otherEnd(graph.edges[static_cast<std::size_t>(g)], v);
+          if (w == i || w == u) continue;  // back to i (no angle) or a parallel edge to u
+          candidates.push_back({std::abs(f - e) + std::abs(g - e), TwoHop{e, u, f, g}});
+        }
+      }
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (std::size_t c = 0; c < candidates.size() && c < static_cast<std::size_t>(cap); ++c) {
+        out.push_back(candidates[c].second);
+      }
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -279,6 +336,7 @@ int tripletCountForPoseGraph(const PoseGraph2D& graph, const PoseGraphImportOpti
     const int degree = static_cast<int>(incident.size());
     count += static_cast<int>(edgePairs(degree, options.max_triplets_per_node).size());
   }
+  count += static_cast<int>(twoHopTriplets(graph, incidentEdges(graph), options.two_hop_triplets_per_edge).size());
   return count;
 }
 
@@ -334,6 +392,21 @@ ViewGraph viewGraphFromPoseGraph(const PoseGraph2D& graph, const PoseGraphImport
     }
   }
 
+  // Two-hop triplets (extension): (i, u, w) with A = u in the frame of i along f, B = w in the frame of
+  // u along e then g (three distinct edges, so A and B are independent).
+  for (const TwoHop& t : twoHopTriplets(graph, incident, options.two_hop_triplets_per_edge)) {
+    const int node_i = otherEnd(graph.edges[static_cast<std::size_t>(t.f)], t.u);
+    const int node_v = otherEnd(graph.edges[static_cast<std::size_t>(t.e)], t.u);
+    const int node_w = otherEnd(graph.edges[static_cast<std::size_t>(t.g)], node_v);
+    Pose2 a, uv, vw, b;
+    Eigen::Matrix3d cov_a, cov_uv, cov_vw, cov_b;
+    along(t.f, node_i, &a, &cov_a);
+    along(t.e, t.u, &uv, &cov_uv);
+    along(t.g, node_v, &vw, &cov_vw);
+    composeWithCovariance(uv, cov_uv, vw, cov_vw, &b, &cov_b);
+    view_graph.addTriplet(composeTriplet(node_i, t.u, node_w, a, cov_a, b, cov_b));
+  }
+
   // Go-and-return triplets {i, j, i} (notes §3: they fix the edge lengths). Composing Z with Z⁻¹ of
   // the same measurement would give x_k = 0 with zero variance (the errors cancel exactly), i.e. a
   // singular covariance that says nothing. A real go-and-return traversal measures the return leg
@@ -351,6 +424,12 @@ ViewGraph viewGraphFromPoseGraph(const PoseGraph2D& graph, const PoseGraphImport
     }
   }
   return view_graph;
+}
+
+PoseGraphImportOptions poseGraphImportOptions() {
+  PoseGraphImportOptions o;
+  o.two_hop_triplets_per_edge = 1;
+  return o;
 }
 
 PoseGraph2D posesOf(const ViewGraph& graph) {

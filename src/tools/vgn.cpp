@@ -133,7 +133,9 @@ int optimize(const std::string& in, const std::string& method, const std::string
     graph = vgn::loadViewGraph(in);
   } else {
     pose_graph = vgn::readPoseGraph(in);
-    graph = vgn::viewGraphFromPoseGraph(pose_graph);
+    // The extended objective's import adds two-hop triplets; --objective paper keeps the paper's triplets.
+    graph = vgn::viewGraphFromPoseGraph(pose_graph, objective == "paper" ? vgn::PoseGraphImportOptions{}
+                                                                         : vgn::poseGraphImportOptions());
     const std::vector<long long>& loose = pose_graph.unconstrained_ids;
     if (!loose.empty()) {
       std::string ids;
@@ -168,7 +170,8 @@ int optimize(const std::string& in, const std::string& method, const std::string
   if (method == "se2") {
     report = vgn::solveSe2Batch(&graph, se2_options);
   } else if (method == "triplet-batch") {
-    std::printf("objective %s\n", extended ? "extended (paper + leg lengths, measurement variance floor, heading-first start)"
+    std::printf("objective %s\n", extended ? "extended (paper + leg lengths, two-hop triplets, measurement variance "
+                                             "floor, heading-first start)"
                                              : "paper (eqs 10 + 18)");
     report = vgn::solveTripletBatch(&graph, options);
   } else if (method == "triplet-relax") {
@@ -440,8 +443,8 @@ int main(int argc, char** argv) {
   opt->add_option("--ground-truth", truth_file, "pose graph with the true poses (errors after rigid alignment)");
   opt->add_option("--max-sweeps", max_sweeps, "triplet-relax: maximum number of sweeps over all nodes");
   opt->add_option("--objective", objective,
-                  "triplet-batch: paper (eqs 10 + 18), extended (+ leg lengths, variance floor, heading-first "
-                  "start) or auto (extended for g2o/TORO files, paper for view graphs)")
+                  "triplet-batch: paper (eqs 10 + 18), extended (+ leg lengths, two-hop triplets, variance floor, "
+                  "heading-first start) or auto (extended for g2o/TORO files, paper for view graphs)")
       ->check(CLI::IsMember({"auto", "paper", "extended"}));
   opt->add_option("--init", init, "start: auto (the objective's), headings (heading-first) or current poses")
       ->check(CLI::IsMember({"auto", "headings", "current"}));

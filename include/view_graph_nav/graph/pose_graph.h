@@ -102,7 +102,20 @@ struct PoseGraphImportOptions {
   // (gap 1 first: (e0,e1), (e1,e2), … chains all incident edges, then (e0,e2), …). Must be >= 0.
   int max_triplets_per_node = 12;
   bool go_and_return_triplets = true;  // one {i, j, i} per edge
+  // Extension of the paper (0 = the paper's pairs only): two-hop triplets. For every edge u–v and each
+  // of its ends u, up to this many triplets (i, u, w) whose leg u → w is the edge composed with an edge
+  // v–w at its far end (i the far end of another edge at u); the candidates (f at u, g at v) are taken
+  // by increasing |f − e| + |g − e| in edge order (on an odometry chain: its neighbours). A pair triplet's
+  // angle at u carries the direction noise of both its legs, which the next triplet along the chain
+  // shares with the opposite sign; weighted as independent, that noise makes the turn angles look
+  // noisier than the headings are, and a leg shorter than its position noise (no direction) is a hinge.
+  // The two-hop leg's direction rests on the edge's rotation and only on its translation's lever.
+  int two_hop_triplets_per_edge = 0;
 };
+
+// The import options that go with poseGraphEmbeddingOptions() (the extended objective): the paper's
+// pairs and go-and-return triplets plus one two-hop triplet per edge end.
+PoseGraphImportOptions poseGraphImportOptions();
 
 // Covariance of the measurement vector (x, y, θ) of an edge under the graph's noise convention:
 // Ω⁻¹ for TORO; M Ω⁻¹ Mᵀ with M = diag(R(dθ), 1) for g2o (X_ij = Z ⊕ δ, δ ~ N(0, Ω⁻¹)).
@@ -113,6 +126,10 @@ Eigen::Matrix3d inverseJacobian(const Pose2& z);
 //   x_j = t_A, x_k = t_A + R(θ_A) t_B;  J_a = ∂(x_j, x_k)/∂A, J_b = ∂(x_j, x_k)/∂B.
 void tripletJacobians(const Pose2& a, const Pose2& b, Eigen::Matrix<double, 4, 3>* j_a,
                       Eigen::Matrix<double, 4, 3>* j_b);
+// The pose C = A ⊕ B (k in the frame of i, through j) and its covariance, to first order, for
+// independent A and B.
+void composeWithCovariance(const Pose2& a, const Eigen::Matrix3d& cov_a, const Pose2& b, const Eigen::Matrix3d& cov_b,
+                           Pose2* c, Eigen::Matrix3d* cov_c);
 // The triplet (i, j, k) from A and B with independent vector covariances, propagated to first order:
 // C = J_a Σ_A J_aᵀ + J_b Σ_B J_bᵀ (the cross-covariance of x_j and x_k comes from A).
 TripletMeasurement composeTriplet(NodeId i, NodeId j, NodeId k, const Pose2& a, const Eigen::Matrix3d& cov_a,
