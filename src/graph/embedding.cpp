@@ -42,6 +42,36 @@ void accumulate(const ceres::Solver::Summary& summary, const char* name, SolveRe
   report->message += std::string(name) + ": " + summary.BriefReport();
 }
 
+// x + δ·u: a point that may move only along the unit direction u (the far-node rotation gauge).
+struct AlongLine {
+  Eigen::Vector2d u;
+  template <typename T>
+  bool Plus(const T* x, const T* delta, T* x_plus_delta) const {
+    x_plus_delta[0] = x[0] + delta[0] * u.x();
+    x_plus_delta[1] = x[1] + delta[0] * u.y();
+    return true;
+  }
+  template <typename T>
+  bool Minus(const T* y, const T* x, T* y_minus_x) const {
+    y_minus_x[0] = (y[0] - x[0]) * u.x() + (y[1] - x[1]) * u.y();
+    return true;
+  }
+};
+
+// The node of the position problem farthest from x_0 (−1 if none is away from it).
+int farthestFromNodeZero(const std::vector<Eigen::Vector2d>& x, const std::vector<bool>& in_problem) {
+  int best = -1;
+  double best_d = 0.0;
+  for (std::size_t v = 1; v < x.size(); ++v) {
+    const double d = (x[v] - x[0]).norm();
+    if (in_problem[v] && d > best_d) {
+      best_d = d;
+      best = static_cast<int>(v);
+    }
+  }
+  return best_d > 0.0 ? best : -1;
+}
+
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -53,6 +83,7 @@ EmbeddingOptions poseGraphEmbeddingOptions() {
   o.leg_length_terms = true;
   o.measurement_variance_floor = true;
   o.initialise_from_headings = true;
+  o.far_node_rotation_gauge = true;
   return o;
 }
 
@@ -65,7 +96,8 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
   const int n = graph->nodeCount();
   if (options.initialise_from_headings) initialiseFromHeadings(graph, options);
 
-  // Positions, eq. 10. Gauge: x_0 fixed, y_1 fixed (the paper's P_0 = 0, y_1 = 0, held at their values).
+  // Positions, eq. 10. Gauge: x_0 fixed, y_1 fixed (the paper's P_0 = 0, y_1 = 0, held at their values),
+  // or with far_node_rotation_gauge the farthest node from x_0 held on its line through x_0.
   std::vector<Eigen::Vector2d> x(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) x[static_cast<std::size_t>(v)] = graph->node(v).pose.position();
   std::vector<bool> in_position_problem(static_cast<std::size_t>(n), false);
@@ -94,7 +126,16 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
       }
     }
     if (n > 0 && in_position_problem[0]) problem.SetParameterBlockConstant(x[0].data());
-    if (n > 1 && in_position_problem[1]) problem.SetManifold(x[1].data(), new ceres::SubsetManifold(2, {1}));
+    const int far = options.far_node_rotation_gauge && n > 0 && in_position_problem[0]
+                        ? farthestFromNodeZero(x, in_position_problem)
+                        : -1;
+    if (far > 0) {
+      const Eigen::Vector2d u = (x[static_cast<std::size_t>(far)] - x[0]).normalized();
+      problem.SetManifold(x[static_cast<std::size_t>(far)].data(),
+                          new ceres::AutoDiffManifold<AlongLine, 2, 1>(new AlongLine{u}));
+    } else if (n > 1 && in_position_problem[1]) {
+      problem.SetManifold(x[1].data(), new ceres::SubsetManifold(2, {1}));
+    }
     if (problem.NumResidualBlocks() > 0) {
       ceres::Solver::Summary summary;
       ceres::Solve(solver_options, &problem, &summary);

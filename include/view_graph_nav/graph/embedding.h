@@ -38,6 +38,12 @@ struct EmbeddingOptions {
   // rotated by their start heading (graph/embedding_init.h). Without it the solve starts at the
   // graph's current poses.
   bool initialise_from_headings = false;
+  // The rotation gauge of the position solve. False: y_1 held (the paper's y_1 = 0), which fixes the
+  // rotation through the lever |x_1 − x_0| — on intel 0.14 m, leaving a near-free rotation of the whole
+  // map (smallest Gauss–Newton eigenvalue 2e-9 against a median diagonal of 1.1e3). True: the node
+  // farthest from x_0 at the start may move only along its line through x_0 (the same optimum up to a
+  // rotation about x_0, fixed through the longest lever the graph has).
+  bool far_node_rotation_gauge = false;
   int max_iterations = 200;
   double function_tolerance = 1e-12;
   double gradient_tolerance = 1e-12;
