@@ -27,6 +27,24 @@ bool isAnyOf(NodeId u, NodeId w, const Edges& edges) {
   return false;
 }
 
+// Whether the edge u–w is a step of the loop check: it carries a pose relation or a heading measurement
+// (or u has neither, a graph of triplets only). The two-hop triplets of the pose-graph import link nodes
+// two edges apart; counted as steps they would halve every distance and hide loop closures.
+bool measuredLink(const ViewGraph& graph, NodeId u, NodeId w) {
+  const std::vector<int>& relations = graph.poseRelationsOf(u);
+  const std::vector<int>& headings = graph.headingsOf(u);
+  if (relations.empty() && headings.empty()) return true;
+  for (int r : relations) {
+    const PoseRelation& p = graph.poseRelations()[static_cast<std::size_t>(r)];
+    if (p.from == w || p.to == w) return true;
+  }
+  for (int h : headings) {
+    const HeadingMeasurement& m = graph.headings()[static_cast<std::size_t>(h)];
+    if (m.from == w || m.to == w) return true;
+  }
+  return false;
+}
+
 // Breadth-first from a without the edges `avoid`, to max_hops edges (unbounded when max_hops < 0).
 // Returns the path a … b (empty when b is not reached) and sets *exhausted when the search ran out of
 // nodes before the bound.
@@ -43,7 +61,9 @@ std::vector<NodeId> pathAvoiding(const ViewGraph& graph, NodeId a, NodeId b, con
       continue;
     }
     for (NodeId w : graph.neighbours(u)) {
-      if (isAnyOf(u, w, avoid) || !parent.emplace(w, std::make_pair(u, d + 1)).second) continue;
+      if (isAnyOf(u, w, avoid) || !measuredLink(graph, u, w) || !parent.emplace(w, std::make_pair(u, d + 1)).second) {
+        continue;
+      }
       if (w == b) {
         std::vector<NodeId> path{b};
         for (NodeId p = u; p != a; p = parent[p].first) path.push_back(p);

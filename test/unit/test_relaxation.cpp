@@ -364,6 +364,23 @@ TEST(LoopClosure, HopsAvoidingEdge) {
   EXPECT_THROW(hopsAvoidingEdge(g, 0, 5, -1), InvalidArgument);
 }
 
+TEST(LoopClosure, HopsCountMeasuredEdgesNotTheTwoHopTripletsLinks) {
+  // A loop of six edges imported with two-hop triplets: their links (0–2, 1–3, …) join nodes two edges
+  // apart and would make 0 and 5 three steps apart; the loop check counts the five measured edges.
+  PoseGraph2D pg;
+  for (int v = 0; v < 6; ++v) pg.poses.push_back({std::cos(v), std::sin(v), v + kPi / 2});
+  for (int v = 0; v < 6; ++v) {
+    const int w = (v + 1) % 6;
+    pg.edges.push_back({v, w, between(pg.poses[static_cast<std::size_t>(v)], pg.poses[static_cast<std::size_t>(w)]),
+                        Eigen::Matrix3d::Identity() * 100.0});
+  }
+  pg.had_vertices = true;
+  const ViewGraph g = viewGraphFromPoseGraph(pg, poseGraphImportOptions());
+  EXPECT_GT(g.edges().size(), pg.edges.size());  // the links are view-graph edges
+  EXPECT_EQ(hopsAvoidingEdge(g, 0, 5, 10), 5);
+  EXPECT_EQ(hopsAvoidingEdge(g, 0, 2, 10), 2);  // a link is not a step, even avoiding itself
+}
+
 class LoopClosureReplay : public ::testing::TestWithParam<int> {};
 
 TEST_P(LoopClosureReplay, EscalationBringsTheRelaxationWithinOneAndAHalfOfTheBatch) {

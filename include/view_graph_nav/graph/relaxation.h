@@ -41,7 +41,7 @@ struct RelaxationOptions {
   int max_node_updates = 200;            // cap on single-node solves per call
   // Loop closures (either method; relaxLocally's new_edges): a small window with its ring held fixed
   // absorbs a loop closure by distorting itself, so a new edge whose ends were more than
-  // loop_closure_hops edges apart before it (the loop it closes is longer than that) escalates to
+  // loop_closure_hops edges apart before it (counted as hopsAvoidingEdge counts them) (the loop it closes is longer than that) escalates to
   // loop_closure_action with at most loop_max_iterations iterations. A new edge that is a bridge (no other
   // path) closes no loop. The check is a breadth-first search bounded by loop_closure_hops, so the common
   // case stays independent of the graph's size. 0 disables it.
@@ -60,7 +60,9 @@ struct RelaxationReport {
 
 // The number of edges on the shortest path between a and b that does not use the edge {a, b}, searched
 // breadth-first to max_hops edges: max_hops + 1 when it is longer, -1 when there is no such path (the
-// edge is a bridge).
+// edge is a bridge). Steps are edges with a pose relation or heading measurement (any edge of a node
+// that has neither): an edge known only from a triplet, such as the two-hop triplets' link of nodes two
+// edges apart, is not one.
 int hopsAvoidingEdge(const ViewGraph& graph, NodeId a, NodeId b, int max_hops);
 
 // Eq. 19: starting from node v (X_v = {v}), minimise Q over x_u only (a 2-variable problem with
