@@ -429,6 +429,10 @@ ViewGraph viewGraphFromPoseGraph(const PoseGraph2D& graph, const PoseGraphImport
 PoseGraphImportOptions poseGraphImportOptions() {
   PoseGraphImportOptions o;
   o.two_hop_triplets_per_edge = 1;
+  // The leg-length terms measure |t|² once per edge; a go-and-return triplet would measure it again
+  // (as if independent) with a residual quadratic in a leg of near-zero length, whose cost has no
+  // curvature there: on intel it is the slow tail of the solve (21 iterations with it, 15 without).
+  o.go_and_return_triplets = false;
   return o;
 }
 

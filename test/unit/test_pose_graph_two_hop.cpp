@@ -58,10 +58,14 @@ TEST(TwoHopTriplets, OnAChainTheyBridgeTheMiddleEdgeFromBothEnds) {
     EXPECT_LT((t.x_j - between(xi, g.poses[static_cast<std::size_t>(t.j)]).position()).norm(), 1e-12);
     EXPECT_LT((t.x_k - between(xi, g.poses[static_cast<std::size_t>(t.k)]).position()).norm(), 1e-12);
   }
-  // Off by default (the paper's triplets); the extension's import has them; a negative cap is refused.
+  // Off by default (the paper's triplets); the extension's import has them instead of the go-and-return
+  // triplets (one per edge); a negative cap is refused.
   const PoseGraphImportOptions paper;
   EXPECT_EQ(paper.two_hop_triplets_per_edge, 0);
-  EXPECT_EQ(tripletCountForPoseGraph(g, paper) + 2, tripletCountForPoseGraph(g, poseGraphImportOptions()));
+  EXPECT_TRUE(paper.go_and_return_triplets);
+  EXPECT_EQ(tripletCountForPoseGraph(g, paper) + 2 - 3, tripletCountForPoseGraph(g, poseGraphImportOptions()));
+  EXPECT_EQ(viewGraphFromPoseGraph(g, poseGraphImportOptions()).triplets().size(),
+            static_cast<std::size_t>(tripletCountForPoseGraph(g, poseGraphImportOptions())));
   PoseGraphImportOptions bad;
   bad.two_hop_triplets_per_edge = -1;
   EXPECT_THROW(viewGraphFromPoseGraph(g, bad), InvalidArgument);

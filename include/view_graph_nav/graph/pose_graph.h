@@ -114,7 +114,8 @@ struct PoseGraphImportOptions {
 };
 
 // The import options that go with poseGraphEmbeddingOptions() (the extended objective): the paper's
-// pairs and go-and-return triplets plus one two-hop triplet per edge end.
+// pair triplets plus one two-hop triplet per edge end, without the go-and-return triplets (the
+// leg-length terms measure the same |t|²).
 PoseGraphImportOptions poseGraphImportOptions();
 
 // Covariance of the measurement vector (x, y, θ) of an edge under the graph's noise convention:
