@@ -1,6 +1,7 @@
 // Batch solvers of the embedding: eqs 10 + 18 (solveTripletBatch) and the SE(2) baseline of eq. 9
 // (solveSe2Batch), on synthetic grid view graphs with known truth.
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -178,6 +179,77 @@ TEST(MeasurementVarianceFloor, EqualsTheExactVarianceAndIsPositiveForAZeroLength
   EXPECT_DOUBLE_EQ(tripletObservables(m, floored).dot_variance, tripletObservables(m, exact).dot_variance);
   EXPECT_DOUBLE_EQ(tripletObservables(m, floored).cross_variance, tripletObservables(m, exact).cross_variance);
   EXPECT_DOUBLE_EQ(tripletObservables(m).dot_variance, EmbeddingOptions{}.dot_variance_floor);
+}
+
+// RMS distance between two sets of positions after the best rigid alignment of a onto b.
+double alignedRms(const std::vector<Pose2>& a, const std::vector<Pose2>& b) {
+  Eigen::Vector2d ca = Eigen::Vector2d::Zero(), cb = Eigen::Vector2d::Zero();
+  for (std::size_t v = 0; v < a.size(); ++v) {
+    ca += a[v].position() / static_cast<double>(a.size());
+    cb += b[v].position() / static_cast<double>(b.size());
+  }
+  double c = 0.0, s = 0.0;
+  for (std::size_t v = 0; v < a.size(); ++v) {
+    const Eigen::Vector2d p = a[v].position() - ca, q = b[v].position() - cb;
+    c += p.dot(q);
+    s += p.x() * q.y() - p.y() * q.x();
+  }
+  const Eigen::Matrix2d r = rotation(std::atan2(s, c));
+  double sum = 0.0;
+  for (std::size_t v = 0; v < a.size(); ++v) sum += (r * (a[v].position() - ca) + cb - b[v].position()).squaredNorm();
+  return std::sqrt(sum / static_cast<double>(a.size()));
+}
+
+// Vertigo's ring in small: a square of 4 × 20 one-metre steps, turning in place at each corner (a
+// zero-length edge with a 90° rotation), then 10 steps more over the first side, each new node closed
+// to its twin by a zero-length edge. Odometry is noisy mostly along the track and declared isotropic
+// with a large heading variance, as there.
+PoseGraph2D squareWithInPlaceTurns(std::uint64_t seed) {
+  PoseGraph2D g;
+  Random rng(seed);
+  Pose2 p;
+  std::vector<Pose2> steps;
+  for (int side = 0; side < 4; ++side) {
+    for (int s = 0; s < 20; ++s) steps.push_back({1.0, 0.0, 0.0});
+    steps.push_back({0.0, 0.0, kPi / 2});  // the corner: a turn in place
+  }
+  for (int s = 0; s < 10; ++s) steps.push_back({1.0, 0.0, 0.0});
+  g.poses.push_back(p);
+  Eigen::Matrix3d odometry = Eigen::Matrix3d::Identity() * 400.0, closure = Eigen::Matrix3d::Identity() * 100.0;
+  odometry(2, 2) = closure(2, 2) = 131.0;
+  for (const Pose2& z : steps) {
+    const int v = static_cast<int>(g.poses.size()) - 1;
+    p = compose(p, z);
+    g.poses.push_back(p);
+    g.edges.push_back({v, v + 1, compose(z, Pose2{rng.gaussian(0.05), rng.gaussian(0.003), rng.gaussian(0.01)}),
+                       odometry});
+  }
+  const int lap = 84;  // node 84 is at the start again, heading 0
+  for (int v = lap; v < static_cast<int>(g.poses.size()); ++v) g.edges.push_back({v, v - lap, Pose2{}, closure});
+  g.poses = spanningTreePoses(static_cast<int>(g.poses.size()), g.edges);  // the odometry chain
+  g.had_vertices = true;
+  return g;
+}
+
+TEST(TwoHopTriplets, BridgeInPlaceTurnsSoTheExtendedBatchReachesTheSe2Optimum) {
+  for (std::uint64_t seed : {1u, 2u, 3u}) {
+    const PoseGraph2D pg = squareWithInPlaceTurns(seed);
+    ViewGraph se2 = viewGraphFromPoseGraph(pg);
+    ASSERT_TRUE(solveSe2Batch(&se2).converged);
+    const EmbeddingOptions extended = poseGraphEmbeddingOptions();
+    ViewGraph pairs = viewGraphFromPoseGraph(pg);  // the paper's triplets, with the leg-length terms
+    ViewGraph two_hop = viewGraphFromPoseGraph(pg, poseGraphImportOptions());
+    const SolveReport with_pairs = solveTripletBatch(&pairs, extended);
+    const SolveReport with_two_hop = solveTripletBatch(&two_hop, extended);
+    EXPECT_TRUE(with_two_hop.converged) << with_two_hop.message;
+    const double d_pairs = alignedRms(nodePoses(pairs), nodePoses(se2));
+    const double d_two_hop = alignedRms(nodePoses(two_hop), nodePoses(se2));
+    // Measured (seeds 1–3): pairs 0.069 / 0.099 / 0.045 m, two-hop 0.008 / 0.006 / 0.008 m: the pair
+    // triplets cannot carry a corner's rotation through its leg without direction (a hinge).
+    EXPECT_LT(d_two_hop, 0.02) << "seed " << seed;
+    EXPECT_LT(d_two_hop, 0.3 * d_pairs) << "seed " << seed << ", pairs " << d_pairs << " (" << with_pairs.iterations
+                                        << " iterations)";
+  }
 }
 
 TEST(ToroFiles, ThePrintedChi2IsTwiceTheFinalCostOfTheSe2Solve) {

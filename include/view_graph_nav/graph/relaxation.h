@@ -41,9 +41,9 @@ struct RelaxationOptions {
   int max_node_updates = 200;            // cap on single-node solves per call
   // Loop closures (either method; relaxLocally's new_edges): a small window with its ring held fixed
   // absorbs a loop closure by distorting itself, so a new edge whose ends were more than
-  // loop_closure_hops edges apart before it (counted as hopsAvoidingEdge counts them) (the loop it closes is longer than that) escalates to
-  // loop_closure_action with at most loop_max_iterations iterations. A new edge that is a bridge (no other
-  // path) closes no loop. The check is a breadth-first search bounded by loop_closure_hops, so the common
+  // loop_closure_hops edges apart before it (counted as hopsAvoidingEdge counts them: the loop it closes
+  // is longer than that) escalates to loop_closure_action with at most loop_max_iterations iterations.
+  // A new edge that is a bridge (no other path) closes no loop. The check is a breadth-first search bounded by loop_closure_hops, so the common
   // case stays independent of the graph's size. 0 disables it.
   int loop_closure_hops = 0;
   LoopClosureAction loop_closure_action = LoopClosureAction::kLoopWindow;
