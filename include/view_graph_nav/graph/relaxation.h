@@ -43,8 +43,8 @@ struct RelaxationOptions {
   // absorbs a loop closure by distorting itself, so a new edge whose ends were more than
   // loop_closure_hops edges apart before it (counted as hopsAvoidingEdge counts them: the loop it closes
   // is longer than that) escalates to loop_closure_action with at most loop_max_iterations iterations.
-  // A new edge that is a bridge (no other path) closes no loop. The check is a breadth-first search bounded by loop_closure_hops, so the common
-  // case stays independent of the graph's size. 0 disables it.
+  // A new edge that is a bridge (no other path) closes no loop. The check is a breadth-first search
+  // bounded by loop_closure_hops, so the common case stays independent of the graph's size. 0 disables it.
   int loop_closure_hops = 0;
   LoopClosureAction loop_closure_action = LoopClosureAction::kLoopWindow;
   int loop_max_iterations = 50;
