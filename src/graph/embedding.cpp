@@ -1,6 +1,6 @@
 // Batch solvers of the embedding (paper §3): eqs 10 + 18 (positions and headings as two separate
 // problems, as the paper separates them) and the SE(2) baseline of eq. 9, in Ceres with
-// SPARSE_NORMAL_CHOLESKY.
+// SPARSE_NORMAL_CHOLESKY (Eigen's sparse Cholesky).
 #include <chrono>
 #include <string>
 #include <vector>
@@ -21,7 +21,10 @@ ceres::Solver::Options solverOptions(const EmbeddingOptions& options) {
   }
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  // Eigen's simplicial Cholesky: on intel's triplet problem (3 456 unknowns, denser than the SE(2)
+  // problem's) 5 ms per factorisation against SuiteSparse's 7.5–8.6 ms; the SE(2) baseline is as fast
+  // either way on intel (0.030 s) and faster on manhattan (0.21 s against 0.23–0.27 s).
+  o.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   o.max_num_iterations = options.max_iterations;
   o.function_tolerance = options.function_tolerance;
   o.gradient_tolerance = options.gradient_tolerance;
