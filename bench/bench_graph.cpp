@@ -242,9 +242,26 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const
     const PoseRelation& p = full.poseRelations()[r];
     relations_at[static_cast<std::size_t>(std::max(p.from, p.to))].push_back(static_cast<int>(r));
   }
+  // A triplet arrives with its last node; a two-hop triplet (i, j, k), whose j–k is no pose relation,
+  // rests on the edges through a middle node v it does not name: it arrives no earlier than the latest
+  // common neighbour of j and k (else the replay would add a link j–k before the loop that makes it).
+  std::vector<std::vector<NodeId>> related(size);
+  for (const PoseRelation& p : full.poseRelations()) {
+    related[static_cast<std::size_t>(p.from)].push_back(p.to);
+    related[static_cast<std::size_t>(p.to)].push_back(p.from);
+  }
+  for (auto& r : related) std::sort(r.begin(), r.end());
   for (std::size_t t = 0; t < full.triplets().size(); ++t) {
     const TripletMeasurement& m = full.triplets()[t];
-    triplets_at[static_cast<std::size_t>(std::max(m.i, std::max(m.j, m.k)))].push_back(static_cast<int>(t));
+    NodeId last = std::max(m.i, std::max(m.j, m.k));
+    const auto& rj = related[static_cast<std::size_t>(m.j)];
+    const auto& rk = related[static_cast<std::size_t>(m.k)];
+    if (!std::binary_search(rj.begin(), rj.end(), m.k)) {
+      for (NodeId v : rj) {
+        if (std::binary_search(rk.begin(), rk.end(), v)) last = std::max(last, v);
+      }
+    }
+    triplets_at[static_cast<std::size_t>(last)].push_back(static_cast<int>(t));
   }
   for (std::size_t h = 0; h < full.headings().size(); ++h) {
     const HeadingMeasurement& m = full.headings()[h];
