@@ -15,7 +15,8 @@
 //    also gives an RMS position error). The triplet batch runs twice: with the first-order variances
 //    of eqs 12/14 and with the exact (second-order) ones (EmbeddingOptions::second_order_variance),
 //    and a third time extended (poseGraphEmbeddingOptions: leg-length terms, measurement variance floor,
-//    heading-first start). The replays: the node sweep and the window as they are, and with the
+//    heading-first start; on the import of poseGraphImportOptions, with two-hop triplets, as the Ceres
+//    window replays). The replays: the node sweep and the window as they are, and with the
 //    loop-closure check (RelaxationOptions::loop_closure_hops, here VGN_LOOP_HOPS or 8) escalating to
 //    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch;
 //    counters escalations, us_per_node (mean relaxation time per arriving node) and max_ms_per_node.
@@ -241,9 +242,26 @@ ViewGraph relaxIncrementally(const ViewGraph& full, const PoseGraph2D& pg, const
     const PoseRelation& p = full.poseRelations()[r];
     relations_at[static_cast<std::size_t>(std::max(p.from, p.to))].push_back(static_cast<int>(r));
   }
+  // A triplet arrives with its last node; a two-hop triplet (i, j, k), whose j–k is no pose relation,
+  // rests on the edges through a middle node v it does not name: it arrives no earlier than the latest
+  // common neighbour of j and k (else the replay would add a link j–k before the loop that makes it).
+  std::vector<std::vector<NodeId>> related(size);
+  for (const PoseRelation& p : full.poseRelations()) {
+    related[static_cast<std::size_t>(p.from)].push_back(p.to);
+    related[static_cast<std::size_t>(p.to)].push_back(p.from);
+  }
+  for (auto& r : related) std::sort(r.begin(), r.end());
   for (std::size_t t = 0; t < full.triplets().size(); ++t) {
     const TripletMeasurement& m = full.triplets()[t];
-    triplets_at[static_cast<std::size_t>(std::max(m.i, std::max(m.j, m.k)))].push_back(static_cast<int>(t));
+    NodeId last = std::max(m.i, std::max(m.j, m.k));
+    const auto& rj = related[static_cast<std::size_t>(m.j)];
+    const auto& rk = related[static_cast<std::size_t>(m.k)];
+    if (!std::binary_search(rj.begin(), rj.end(), m.k)) {
+      for (NodeId v : rj) {
+        if (std::binary_search(rk.begin(), rk.end(), v)) last = std::max(last, v);
+      }
+    }
+    triplets_at[static_cast<std::size_t>(last)].push_back(static_cast<int>(t));
   }
   for (std::size_t h = 0; h < full.headings().size(); ++h) {
     const HeadingMeasurement& m = full.headings()[h];
@@ -356,7 +374,13 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     state.SkipWithError(e.what());
     return;
   }
-  const ViewGraph imported = viewGraphFromPoseGraph(pg);
+  // The paper's triplets for the paper's objective, the SE(2) baseline and the node sweep; the extended
+  // objective (the extended batch and the Ceres windows) gets the extension's import (two-hop triplets).
+  const bool extended_import = method == Method::kTripletBatchExtended || method == Method::kRelaxationWindow ||
+                               method == Method::kRelaxationLoopWindow || method == Method::kRelaxationLoopWildfire ||
+                               method == Method::kRelaxationLoopBatch;
+  const ViewGraph imported =
+      viewGraphFromPoseGraph(pg, extended_import ? poseGraphImportOptions() : PoseGraphImportOptions{});
   EmbeddingOptions options;
   options.max_iterations = 500;
   for (auto _ : state) {

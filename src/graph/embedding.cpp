@@ -1,6 +1,6 @@
 // Batch solvers of the embedding (paper §3): eqs 10 + 18 (positions and headings as two separate
 // problems, as the paper separates them) and the SE(2) baseline of eq. 9, in Ceres with
-// SPARSE_NORMAL_CHOLESKY.
+// SPARSE_NORMAL_CHOLESKY (Eigen's sparse Cholesky).
 #include <chrono>
 #include <string>
 #include <vector>
@@ -21,7 +21,10 @@ ceres::Solver::Options solverOptions(const EmbeddingOptions& options) {
   }
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-  o.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+  // Eigen's simplicial Cholesky: on intel's triplet problem (3 456 unknowns, denser than the SE(2)
+  // problem's) 5 ms per factorisation against SuiteSparse's 7.5–8.6 ms; the SE(2) baseline is as fast
+  // either way on intel (0.030 s) and faster on manhattan (0.21 s against 0.23–0.27 s).
+  o.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   o.max_num_iterations = options.max_iterations;
   o.function_tolerance = options.function_tolerance;
   o.gradient_tolerance = options.gradient_tolerance;
@@ -42,6 +45,36 @@ void accumulate(const ceres::Solver::Summary& summary, const char* name, SolveRe
   report->message += std::string(name) + ": " + summary.BriefReport();
 }
 
+// x + δ·u: a point that may move only along the unit direction u (the far-node rotation gauge).
+struct AlongLine {
+  Eigen::Vector2d u;
+  template <typename T>
+  bool Plus(const T* x, const T* delta, T* x_plus_delta) const {
+    x_plus_delta[0] = x[0] + delta[0] * u.x();
+    x_plus_delta[1] = x[1] + delta[0] * u.y();
+    return true;
+  }
+  template <typename T>
+  bool Minus(const T* y, const T* x, T* y_minus_x) const {
+    y_minus_x[0] = (y[0] - x[0]) * u.x() + (y[1] - x[1]) * u.y();
+    return true;
+  }
+};
+
+// The node of the position problem farthest from x_0 (−1 if none is away from it).
+int farthestFromNodeZero(const std::vector<Eigen::Vector2d>& x, const std::vector<bool>& in_problem) {
+  int best = -1;
+  double best_d = 0.0;
+  for (std::size_t v = 1; v < x.size(); ++v) {
+    const double d = (x[v] - x[0]).norm();
+    if (in_problem[v] && d > best_d) {
+      best_d = d;
+      best = static_cast<int>(v);
+    }
+  }
+  return best_d > 0.0 ? best : -1;
+}
+
 double secondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -53,6 +86,7 @@ EmbeddingOptions poseGraphEmbeddingOptions() {
   o.leg_length_terms = true;
   o.measurement_variance_floor = true;
   o.initialise_from_headings = true;
+  o.far_node_rotation_gauge = true;
   return o;
 }
 
@@ -65,7 +99,8 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
   const int n = graph->nodeCount();
   if (options.initialise_from_headings) initialiseFromHeadings(graph, options);
 
-  // Positions, eq. 10. Gauge: x_0 fixed, y_1 fixed (the paper's P_0 = 0, y_1 = 0, held at their values).
+  // Positions, eq. 10. Gauge: x_0 fixed, y_1 fixed (the paper's P_0 = 0, y_1 = 0, held at their values),
+  // or with far_node_rotation_gauge the farthest node from x_0 held on its line through x_0.
   std::vector<Eigen::Vector2d> x(static_cast<std::size_t>(n));
   for (int v = 0; v < n; ++v) x[static_cast<std::size_t>(v)] = graph->node(v).pose.position();
   std::vector<bool> in_position_problem(static_cast<std::size_t>(n), false);
@@ -94,7 +129,16 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
       }
     }
     if (n > 0 && in_position_problem[0]) problem.SetParameterBlockConstant(x[0].data());
-    if (n > 1 && in_position_problem[1]) problem.SetManifold(x[1].data(), new ceres::SubsetManifold(2, {1}));
+    const int far = options.far_node_rotation_gauge && n > 0 && in_position_problem[0]
+                        ? farthestFromNodeZero(x, in_position_problem)
+                        : -1;
+    if (far > 0) {
+      const Eigen::Vector2d u = (x[static_cast<std::size_t>(far)] - x[0]).normalized();
+      problem.SetManifold(x[static_cast<std::size_t>(far)].data(),
+                          new ceres::AutoDiffManifold<AlongLine, 2, 1>(new AlongLine{u}));
+    } else if (n > 1 && in_position_problem[1]) {
+      problem.SetManifold(x[1].data(), new ceres::SubsetManifold(2, {1}));
+    }
     if (problem.NumResidualBlocks() > 0) {
       ceres::Solver::Summary summary;
       ceres::Solve(solver_options, &problem, &summary);
