@@ -1,11 +1,12 @@
 // The metric embedding of a view graph (paper §3, notes §3–4): three solvers on the same measurements.
 //   1. local relaxation (eq. 19, graph/relaxation.h): small problems around the node with a new measurement;
 //   2. the full batch of eqs 10 (positions from triplet dot/cross products) and 18 (headings), in Ceres
-//      with SPARSE_NORMAL_CHOLESKY (SuiteSparse);
+//      with SPARSE_NORMAL_CHOLESKY (Eigen's sparse Cholesky; the relaxation's grown windows use SuiteSparse);
 //   3. the standard SE(2) pose-graph objective of eq. 9 (Lu–Milios), the baseline, weighted by a correct
 //      square root of the information matrix.
 // Gauge: P_0 = (0, 0, 0) and y_1 = 0 for the triplet objective (positions are invariant to translation
-// and rotation), φ_0 = 0 for the heading objective, P_0 fixed for the SE(2) objective.
+// and rotation; the extension's far_node_rotation_gauge holds the node farthest from x_0 on its line
+// instead), φ_0 = 0 for the heading objective, P_0 fixed for the SE(2) objective.
 #pragma once
 
 #include <string>
