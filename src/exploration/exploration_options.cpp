@@ -58,6 +58,10 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "escape_turn", "an angle in [-180, 180] degrees", formatNumber(radToDeg(escape_turn_rad)));
   }
   requireNonNegative(kWhere, "max_record_proximity", max_record_proximity);
+  if (!(max_recalibration_turn_rad >= 0.0 && max_recalibration_turn_rad <= kPi)) {
+    throwExpected(kWhere, "max_recalibration_turn", "an angle in [0, 180] degrees (0 = off)",
+                  formatNumber(radToDeg(max_recalibration_turn_rad)));
+  }
   if (optimize_method != "se2" && optimize_method != "triplet-batch") {
     throwExpected(kWhere, "optimize_method", "se2 or triplet-batch", "'" + optimize_method + "'");
   }
@@ -103,6 +107,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.escape_distance_m = r.optionalDouble("escape_distance_m", o.escape_distance_m);
   o.escape_turn_rad = degToRad(r.optionalDouble("escape_turn_deg", radToDeg(o.escape_turn_rad)));
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
+  o.max_recalibration_turn_rad =
+      degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));
   o.focus_hops = r.optionalInt("focus_hops", o.focus_hops);
   o.p_close_loop = r.optionalDouble("p_close_loop", o.p_close_loop);
   o.p_extend = r.optionalDouble("p_extend", o.p_extend);

@@ -527,7 +527,17 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   ++status_.homing_trials;
   if (!result.success) recognised_leg_ = false;
   try {
-    if (result.success && mapper_->graph().hasNode(target)) {
+    bool implausible = false;
+    if (result.success && mapper_->graph().hasNode(target) && options_.max_recalibration_turn_rad > 0.0) {
+      const double turn = wrapAngle(mapper_->graph().node(target).pose.theta + result.heading_offset_rad - mapPose().theta);
+      implausible = std::abs(turn) > options_.max_recalibration_turn_rad;
+      if (implausible) {
+        ++status_.implausible_recalibrations;
+        status_.last_error = "homing trial to " + nodeName(target) + " refused: its recalibration would turn the "
+                             "heading by " + formatNumber(std::round(radToDeg(turn))) + " deg";
+      }
+    }
+    if (result.success && mapper_->graph().hasNode(target) && !implausible) {
       ++status_.homing_successes;
       direct_failures_.erase(target);
       arriveAt(target, result.heading_offset_rad);

@@ -44,6 +44,16 @@ Pose2 turnInPlace(ExplorationPlanner* p, double* t, const Pose2& from, double tu
   return to;
 }
 
+// The end of a homing trial to `node` as the odometry sees it: the robot stands at `at`, turned so that
+// its view is rotated by `upsilon` against the node's snapshot, with its estimate `drift` off that (what
+// the recalibration corrects). Returns the robot's map heading before the recalibration.
+double faceAtNode(ExplorationPlanner* p, const GraphMapper& g, double t, Pose2 at, NodeId node, double upsilon,
+                  double drift = 0.05) {
+  at.theta = wrapAngle(g.graph().node(node).pose.theta + upsilon + drift - g.mapFromOdom().theta);
+  p->onOdometry(t, at, 1e-4 * Eigen::Matrix3d::Identity());
+  return p->mapPose().theta;
+}
+
 class Planner : public ::testing::Test {
  protected:
   GraphMapper graph_mapper;
@@ -179,7 +189,7 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
   EXPECT_NEAR(std::abs(back.move.turn_rad), kPi, 1e-9);
   EXPECT_NEAR(back.move.distance_m, 0.10 - testOptions().min_recognition_distance_m, 1e-9);
   const Pose2 turned = turnInPlace(&p, &t, hit, back.move.turn_rad);
-  driveStraight(&p, &t, turned, back.move.distance_m);
+  const Pose2 returned = driveStraight(&p, &t, turned, back.move.distance_m);
   p.onMoveFinished(t, MoveResult::kReached, view(0));
   const ExplorationRequest r = p.next(t, view(3));
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
@@ -188,6 +198,7 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
   ASSERT_TRUE(r.metric_goal_odom.has_value());
   EXPECT_NEAR(r.metric_goal_odom->norm(), 0.0, 1e-12);
   // Back at node 0 (turned by 0.2 rad against its snapshot): recalibrated there, extends elsewhere.
+  faceAtNode(&p, graph_mapper, t, returned, 0, 0.2);
   p.onHomeFinished(t, {true, 0.2, ""}, view(0));
   EXPECT_EQ(p.status().current_node, 0);
   EXPECT_EQ(graph_mapper.reference(), 0);
@@ -253,6 +264,7 @@ TEST_F(Planner, SimilarViewInTheFocusRegionClosesALoopAndRecalibrates) {
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   EXPECT_EQ(r.node, 0);
   EXPECT_EQ(p.status().target_node, 0);
+  faceAtNode(&p, graph_mapper, t, pose, 0, 0.1);
   p.onHomeFinished(t, {true, 0.1, ""}, view(0));
   EXPECT_EQ(p.status().loop_closures, 1);
   EXPECT_NE(graph_mapper.graph().findEdge(0, 2), nullptr);
@@ -299,7 +311,7 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
 // The loop of SimilarViewInTheFocusRegionClosesALoopAndRecalibrates: nodes 0, 1, 2 by route learning,
 // then back towards node 0, whose view stops the leg; returns the robot's map heading before the trial
 // ends (its prior).
-double closeLoopToTheStartNode(ExplorationPlanner* p, double* t) {
+double closeLoopToTheStartNode(ExplorationPlanner* p, const GraphMapper& g, double* t, double upsilon) {
   const ExplorationOptions& o = p->options();
   p->start(*t, {}, Eigen::Matrix3d::Zero());
   p->next(*t, view(0));
@@ -316,12 +328,12 @@ double closeLoopToTheStartNode(ExplorationPlanner* p, double* t) {
   const Eigen::Vector2d to0 = -pose.position();
   back.theta = std::atan2(to0.y(), to0.x());
   p->onOdometry(*t, back, Eigen::Matrix3d::Zero());
-  driveStraight(p, t, back, to0.norm() - 0.05);
+  const Pose2 near = driveStraight(p, t, back, to0.norm() - 0.05);
   EXPECT_TRUE(p->onView(*t, view(0)));
   p->onMoveFinished(*t, MoveResult::kStopped, view(0));
   r = p->next(*t, view(0));
   EXPECT_EQ(r.node, 0);
-  return p->mapPose().theta;
+  return faceAtNode(p, g, *t, near, 0, upsilon);
 }
 
 TEST_F(Planner, FusedRecalibrationWeighsTheNodeAgainstTheRobotsOwnHeading) {
@@ -329,7 +341,7 @@ TEST_F(Planner, FusedRecalibrationWeighsTheNodeAgainstTheRobotsOwnHeading) {
   o.recalibration = "fused";
   ExplorationPlanner p(o, &mapper, 1);
   double t = 0.0;
-  const double prior = closeLoopToTheStartNode(&p, &t);
+  const double prior = closeLoopToTheStartNode(&p, graph_mapper, &t, 0.1);
   const double measured = wrapAngle(graph_mapper.graph().node(0).pose.theta + 0.1);
   ASSERT_GT(std::abs(wrapAngle(prior - measured)), 1e-3) << "the test needs a prior that disagrees";
   p.onHomeFinished(t, {true, 0.1, ""}, view(0));
@@ -365,9 +377,43 @@ TEST_F(Planner, FusedRecalibrationResetsAtTheNodeTheHeadingCameFrom) {
 TEST_F(Planner, ResetRecalibrationIsThePapers) {
   ExplorationPlanner p(testOptions(), &mapper, 1);
   double t = 0.0;
-  closeLoopToTheStartNode(&p, &t);
+  closeLoopToTheStartNode(&p, graph_mapper, &t, 0.1);
   p.onHomeFinished(t, {true, 0.1, ""}, view(0));
   EXPECT_NEAR(wrapAngle(p.mapPose().theta - graph_mapper.graph().node(0).pose.theta), 0.1, 1e-9);
+}
+
+// A homing "success" whose recalibration would turn the robot by 150°: a look-alike or a broken node
+// heading, refused like a failed trial (no link, no recalibration, re-localise); off, it is applied.
+TEST_F(Planner, ARecalibrationThatWouldTurnTheRobotAroundIsRefused) {
+  for (const bool gate : {true, false}) {
+    GraphMapper local_graph;
+    InProcessMapper local{&local_graph};
+    ExplorationOptions o = testOptions();
+    if (!gate) o.max_recalibration_turn_rad = 0.0;
+    ExplorationPlanner p(o, &local, 1);
+    double t = 0.0;
+    const double prior = closeLoopToTheStartNode(&p, local_graph, &t, 0.1);
+    const NodeId reference = local_graph.reference();
+    const double upsilon = wrapAngle(prior + degToRad(150.0) - local_graph.graph().node(0).pose.theta);
+    p.onHomeFinished(t, {true, upsilon, ""}, view(0));
+    if (gate) {
+      EXPECT_EQ(local_graph.reference(), reference) << "not recalibrated at node 0";
+      EXPECT_NEAR(wrapAngle(p.mapPose().theta - prior), 0.0, 1e-9);
+      EXPECT_EQ(p.status().loop_closures, 0);
+      EXPECT_EQ(p.status().homing_successes, 0);
+      EXPECT_EQ(p.status().implausible_recalibrations, 1);
+      EXPECT_NE(p.status().last_error.find("turn the heading by 150 deg"), std::string::npos) << p.status().last_error;
+      const ExplorationRequest r = p.next(t, view(0));
+      EXPECT_EQ(r.step, ExplorationStep::kRelocalize) << r.description;
+    } else {
+      EXPECT_EQ(local_graph.reference(), 0);
+      EXPECT_NEAR(wrapAngle(p.mapPose().theta - prior), degToRad(150.0), 1e-9);
+      EXPECT_EQ(p.status().loop_closures, 1);
+    }
+  }
+  ExplorationOptions bad = testOptions();
+  bad.max_recalibration_turn_rad = degToRad(200.0);
+  EXPECT_THROW(bad.validate(), InvalidArgument);
 }
 
 TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
@@ -464,8 +510,8 @@ ExplorationRequest blockedLegAndBack(ExplorationPlanner* p, double* t, Pose2* po
   p->onMoveFinished(*t, MoveResult::kBlocked, view(3));
   const ExplorationRequest back = p->next(*t, view(3));
   EXPECT_EQ(back.type, ExplorationRequest::Type::kHome);
-  p->onOdometry(*t, turned, 1e-4 * Eigen::Matrix3d::Identity());  // back at the node
-  p->onHomeFinished(*t, {true, 0.0, ""}, view(0));
+  p->onOdometry(*t, turned, 1e-4 * Eigen::Matrix3d::Identity());  // back at the node, facing the leg
+  p->onHomeFinished(*t, {true, wrapAngle(p->mapPose().theta), ""}, view(0));  // node 0: φ = 0
   *pose = turned;
   (void)hit;
   return r;

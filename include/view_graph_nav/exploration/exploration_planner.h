@@ -109,6 +109,11 @@ struct ExplorationOptions {
   // paper, eq. 15); "fused" weighs φ_n + υ against the robot's own estimate by their variances
   // (exploration/heading_fusion.h; a node's heading variance is the robot's when it recorded the node).
   std::string recalibration = "reset";
+  // A successful homing trial whose recalibration would turn the robot's map heading by more than this
+  // (|φ_n + υ − the estimate|) is taken for a false recognition — the image matched a look-alike, or
+  // the node's heading is broken — and handled as a failed trial: no link, no recalibration (an
+  // extension of the paper; the odometry alone drifts a few degrees per leg). 0 = off.
+  double max_recalibration_turn_rad = degToRad(90.0);
   PathIntegratorOptions relative_integrator;  // the odometry node's motion model
   // Budgets (0 = none).
   int max_nodes = 0;
@@ -161,6 +166,7 @@ struct ExplorationStatus {
   int homing_successes = 0;
   int relocalizations = 0;
   int refused_calls = 0;  // mapper calls refused or unanswered (logged by the caller)
+  int implausible_recalibrations = 0;  // homing successes refused by max_recalibration_turn
   NodeId current_node = -1;  // where the robot stands, −1 while between nodes
   NodeId target_node = -1;
   ExplorationStep step = ExplorationStep::kNone;
