@@ -19,7 +19,7 @@ FULL ?= 0
 DEMO_RATE ?= 20
 DEMO_NODES ?= 50
 # FULL=1: the sim-time safety net of `vgn explore` (the run ends by itself, or here at the latest).
-FULL_SIM_TIME_S ?= 20000
+FULL_SIM_TIME_S ?= 50000
 # Real pose graphs for the graph benchmarks (read by path, never committed).
 POSEGRAPH_DIR ?= $(abspath $(CURDIR)/../shared/data/posegraph)
 

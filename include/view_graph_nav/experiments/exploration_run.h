@@ -40,7 +40,7 @@ struct ExplorationRunOptions {
   double snapshot_rate_hz = 10.0;
   double settle_s = 0.3;           // after a move or trial, before the view counts as taken at rest
   bool image_noise = true;
-  double max_sim_time_s = 20000.0; // safety net beyond the planner's own budgets
+  double max_sim_time_s = 50000.0; // safety net beyond the planner's own budgets
   double trajectory_sample_s = 0.5;
 
   // Throws InvalidArgument naming the first offending field.

@@ -16,7 +16,7 @@ struct ExplorationClientOptions {
   int max_nodes = 0;                 // the explore goal's budgets (0 = none)
   double max_time_s = 0.0;
   std::uint64_t seed = 1;            // recorded in the result folder
-  double sim_time_limit_s = 20000.0; // safety net: cancel the goal and write what there is
+  double sim_time_limit_s = 50000.0; // safety net: cancel the goal and write what there is
   double trajectory_sample_s = 0.5;  // sim time between trajectory samples
   double server_wait_s = 120.0;      // wall time to wait for the explore action and save_graph
   std::string save_graph_service = "save_graph";
