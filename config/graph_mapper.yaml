@@ -11,6 +11,7 @@ window_hops: 2
 loop_closure_hops: 0          # > 0: a new edge closing a loop longer than this escalates (0 = off)
 loop_closure_action: loop_window  # loop_window (the loop's nodes + 2 hops) | batch (eqs 10 + 18)
 loop_max_iterations: 50
+leg_length_terms: false       # the extension's |x_j - x_i|^2 term per pose relation (relaxation and batch); false: the paper's eq. 10
 max_iterations: 200           # batch optimisation (optimize service)
 node_marker_size_m: 0.03
 snapshot_pixels: 72           # the camera's pixel count (robot.yaml camera.pixels); add_node refuses other lengths

@@ -28,6 +28,12 @@ void parseMapperSolverKeys(const YamlReader& r, GraphMapperOptions* options) {
   }
   relax.loop_closure_action = action == "batch" ? LoopClosureAction::kBatch : LoopClosureAction::kLoopWindow;
   relax.loop_max_iterations = r.positiveInt("loop_max_iterations", relax.loop_max_iterations);
+
+  // The extension's leg-length terms (issue 12; the paper's objective without them), in the local
+  // relaxation and the batch alike.
+  const bool legs = r.optionalBool("leg_length_terms", relax.embedding.leg_length_terms);
+  relax.embedding.leg_length_terms = legs;
+  options->batch.leg_length_terms = legs;
 }
 
 }  // namespace vgn

@@ -1,5 +1,6 @@
 // Local relaxation of the embedding (paper eq. 19, notes §4): X_v = {u}, X_f = the nodes sharing a
-// triplet with u (its first and second neighbours), D' = the triplets containing u. Each single-node
+// triplet with u (its first and second neighbours), D' = the triplets containing u (and, with the
+// extension's EmbeddingOptions::leg_length_terms, the leg lengths of u's pose relations). Each single-node
 // problem minimises Q_p over x_u alone with Levenberg–Marquardt on the 2×2 normal equations, the
 // Jacobians coming from the same templated functors Ceres uses (autodiff with ceres::Jet); φ_u is then
 // set by the closed-form minimiser of Q_r over φ_u (notes §3).
@@ -25,12 +26,14 @@ namespace {
 
 using Jet2 = ceres::Jet<double, 2>;
 
-// One triplet term of the single-node problem: which of its nodes is u, and the other positions.
+// One term of the single-node problem: a triplet, a go-and-return triplet or (with the extension's
+// leg_length_terms) a pose relation's leg length; which of its nodes is u, and the other positions.
 struct LocalTerm {
-  bool go_and_return = false;
+  enum class Kind { kTriplet, kGoAndReturn, kLegLength } kind = Kind::kTriplet;
   TripletCost triplet;
   GoAndReturnCost go_return;
-  int role = 0;                  // index of u among (i, j, k)
+  LegLengthCost leg;
+  int role = 0;                  // index of u among (i, j, k), or (from, to) for a leg
   Eigen::Vector2d others[3];     // positions of i, j, k (u's entry unused)
 };
 
@@ -47,10 +50,17 @@ void evaluateTerm(const LocalTerm& t, const T* xu, T* r) {
       p[n][1] = T(t.others[n].y());
     }
   }
-  if (t.go_and_return) {
-    t.go_return(p[0], p[1], r);
-  } else {
-    t.triplet(p[0], p[1], p[2], r);
+  switch (t.kind) {
+    case LocalTerm::Kind::kGoAndReturn:
+      t.go_return(p[0], p[1], r);
+      break;
+    case LocalTerm::Kind::kLegLength:
+      t.leg(p[0], p[1], r);
+      r[1] = T(0.0);
+      break;
+    case LocalTerm::Kind::kTriplet:
+      t.triplet(p[0], p[1], p[2], r);
+      break;
   }
 }
 
@@ -144,8 +154,8 @@ NodeMove relaxNode(ViewGraph* graph, NodeId u, const EmbeddingOptions& options,
   for (int index : graph->tripletsOf(u)) {
     const TripletMeasurement& m = graph->triplets()[static_cast<std::size_t>(index)];
     LocalTerm t;
-    t.go_and_return = m.k == m.i;
-    if (t.go_and_return) {
+    t.kind = m.k == m.i ? LocalTerm::Kind::kGoAndReturn : LocalTerm::Kind::kTriplet;
+    if (t.kind == LocalTerm::Kind::kGoAndReturn) {
       t.go_return = makeGoAndReturnCost(m, options);
     } else {
       t.triplet = makeTripletCost(m, options);
@@ -155,6 +165,19 @@ NodeMove relaxNode(ViewGraph* graph, NodeId u, const EmbeddingOptions& options,
     t.others[1] = graph->node(m.j).pose.position();
     t.others[2] = graph->node(m.k).pose.position();
     terms->push_back(t);
+  }
+  if (options.leg_length_terms) {
+    for (int index : graph->poseRelationsOf(u)) {
+      const PoseRelation& r = graph->poseRelations()[static_cast<std::size_t>(index)];
+      if (r.from == r.to) continue;
+      LocalTerm t;
+      t.kind = LocalTerm::Kind::kLegLength;
+      t.leg = makeLegLengthCost(r, options);
+      t.role = r.from == u ? 0 : 1;
+      t.others[0] = graph->node(r.from).pose.position();
+      t.others[1] = graph->node(r.to).pose.position();
+      terms->push_back(t);
+    }
   }
   if (!terms->empty()) {
     const Eigen::Vector2d x = minimiseNodePosition(*terms, old.position(), u == 1);

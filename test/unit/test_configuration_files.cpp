@@ -205,6 +205,15 @@ TEST(GraphMapperOptions, SolverKeysSelectRelaxationAndLoopClosures) {
   EXPECT_EQ(o.solver.relaxation.loop_closure_hops, 12);
   EXPECT_EQ(o.solver.relaxation.loop_closure_action, LoopClosureAction::kBatch);
   EXPECT_EQ(o.solver.relaxation.max_node_updates, 77);
+  const bool legs = o.solver.relaxation.embedding.leg_length_terms;
+  EXPECT_EQ(o.solver.batch.leg_length_terms, legs);
+  n["leg_length_terms"] = !legs;  // the extension's terms, in the relaxation and the batch alike
+  o = parseGraphMapperNodeOptions(n, "m");
+  EXPECT_EQ(o.solver.relaxation.embedding.leg_length_terms, !legs);
+  EXPECT_EQ(o.solver.batch.leg_length_terms, !legs);
+  n["leg_length_terms"] = "sometimes";
+  EXPECT_NE(errorOf([&] { parseGraphMapperNodeOptions(n, "m"); }).find("m: leg_length_terms"), std::string::npos);
+  n["leg_length_terms"] = legs;
   n["relaxation"] = "gauss-seidel";
   EXPECT_NE(errorOf([&] { parseGraphMapperNodeOptions(n, "m"); }).find("m: relaxation: expected sweep or window, got 'gauss-seidel'"),
             std::string::npos);

@@ -161,6 +161,41 @@ TEST(RelaxLocally, RecoversNoiseFreeGridFromPerturbedStart) {
   EXPECT_LT(maxHeadingError(g, s.truth), 1e-6);
 }
 
+// The extension's leg-length terms (issue 12) in the node sweep: swept to convergence with them, a noisy
+// grid ends at the extended batch optimum (same gauge: x_0 fixed, y_1 fixed), which is not the paper's.
+TEST(RelaxLocally, WithLegLengthTermsTheSweepConvergesToTheExtendedBatchOptimum) {
+  GridGraphOptions o;
+  o.rows = 4;
+  o.cols = 4;
+  o.seed = 5;
+  const SyntheticViewGraph s = makeGridViewGraph(o);
+  const std::vector<Pose2> start = perturbedPoses(s.truth, 0.05, 0.05, 21);
+  EmbeddingOptions extended;
+  extended.leg_length_terms = true;
+  ViewGraph paper_batch = s.makeGraph(start), extended_batch = s.makeGraph(start), swept = s.makeGraph(start);
+  ASSERT_TRUE(solveTripletBatch(&paper_batch).converged);
+  ASSERT_TRUE(solveTripletBatch(&extended_batch, extended).converged);
+  RelaxationOptions options;
+  options.embedding = extended;
+  options.move_threshold_m = 1e-12;
+  options.heading_threshold_rad = 1e-12;
+  options.total_move_threshold_m = 1e-13;
+  options.max_node_updates = 20000;
+  std::vector<Pose2> previous;
+  for (int round = 0; round < 300; ++round) {
+    previous.clear();
+    for (const ViewNode& n : swept.nodes()) previous.push_back(n.pose);
+    for (int v = 0; v < swept.nodeCount(); ++v) relaxLocally(&swept, v, options);
+    if (maxPositionError(swept, previous) < 1e-11) break;
+  }
+  std::vector<Pose2> extended_optimum, paper_optimum;
+  for (const ViewNode& n : extended_batch.nodes()) extended_optimum.push_back(n.pose);
+  for (const ViewNode& n : paper_batch.nodes()) paper_optimum.push_back(n.pose);
+  EXPECT_LT(maxPositionError(swept, extended_optimum), 1e-5);
+  EXPECT_GT(maxPositionError(swept, paper_optimum), 1e-3);  // the terms moved the optimum
+  EXPECT_LE(positionObjective(swept, extended), positionObjective(extended_batch, extended) * (1.0 + 1e-9));
+}
+
 // Nodes arrive in id order with their measurements; each new node starts from dead reckoning along
 // the relation from an older neighbour and is relaxed as it is added (eq. 19 as the paper applies it).
 struct IncrementalStats {

@@ -66,7 +66,8 @@ struct RelaxationReport {
 int hopsAvoidingEdge(const ViewGraph& graph, NodeId a, NodeId b, int max_hops);
 
 // Eq. 19: starting from node v (X_v = {v}), minimise Q over x_u only (a 2-variable problem with
-// the triplets that contain u, all other nodes fixed; Levenberg–Marquardt on the 2×2 normal equations
+// the triplets that contain u — and with EmbeddingOptions::leg_length_terms the leg lengths of u's pose
+// relations — all other nodes fixed; Levenberg–Marquardt on the 2×2 normal equations
 // with Ceres' autodiff of the same residual functors as the batch), then φ_u by its closed form (notes
 // §3); queue the neighbours of a node that moved more than the threshold; stop when the queue is
 // empty, a pass (the nodes queued by the previous pass) moved less than total_move_threshold_m in
