@@ -58,6 +58,7 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "escape_turn", "an angle in [-180, 180] degrees", formatNumber(radToDeg(escape_turn_rad)));
   }
   requireNonNegative(kWhere, "max_record_proximity", max_record_proximity);
+  requireNonNegative(kWhere, "homing_position_stddev_m", homing_position_stddev_m);
   if (!(max_recalibration_turn_rad >= 0.0 && max_recalibration_turn_rad <= kPi)) {
     throwExpected(kWhere, "max_recalibration_turn", "an angle in [0, 180] degrees (0 = off)",
                   formatNumber(radToDeg(max_recalibration_turn_rad)));
@@ -120,6 +121,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
     const double s = degToRad(r.nonNegativeDouble("heading_offset_stddev_deg", 0.0));
     o.heading_offset_variance_rad2 = s * s;
   }
+  o.homing_position_stddev_m = r.optionalDouble("homing_position_stddev_m", o.homing_position_stddev_m);
   o.recalibration = r.optionalString("recalibration", o.recalibration);
   o.max_nodes = r.optionalInt("max_nodes", o.max_nodes);
   o.max_time_s = r.optionalDouble("max_time_s", o.max_time_s);

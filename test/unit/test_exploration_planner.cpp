@@ -275,6 +275,103 @@ TEST_F(Planner, SimilarViewInTheFocusRegionClosesALoopAndRecalibrates) {
   EXPECT_EQ(p.status().homing_successes, 1);
 }
 
+// Nodes 0 → 1 → 2 recorded, a loop closed by homing to node 0, then legs from node 0 recording 3 and 4.
+void recordTwoCloseTheLoopAndExtend(const ExplorationOptions& o, GraphMapper* graph_mapper) {
+  InProcessMapper mapper{graph_mapper};
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  Pose2 pose = driveStraight(&p, &t, {}, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));
+  ExplorationRequest r = p.next(t, view(1));
+  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
+  pose = driveStraight(&p, &t, pose, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(2));
+  r = p.next(t, view(2));
+  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
+  pose = driveStraight(&p, &t, pose, 0.10);
+  Pose2 back = pose;
+  const Eigen::Vector2d to0 = -pose.position();
+  back.theta = std::atan2(to0.y(), to0.x());
+  p.onOdometry(t, back, Eigen::Matrix3d::Zero());
+  pose = driveStraight(&p, &t, back, to0.norm() - 0.05);
+  ASSERT_TRUE(p.onView(t, view(0)));
+  p.onMoveFinished(t, MoveResult::kStopped, view(0));
+  r = p.next(t, view(0));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  pose.theta = faceAtNode(&p, *graph_mapper, t, pose, 0, 0.1);
+  p.onHomeFinished(t, {true, 0.1, ""}, view(0));
+  // From here the map differs with the modelled variance, and with it the turns the planner asks for:
+  // the test drives the same turns whatever it asks, so both runs integrate the same odometry.
+  r = p.next(t, view(0));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+  pose = turnInPlace(&p, &t, pose, 2.0);
+  pose = driveStraight(&p, &t, pose, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(3));
+  r = p.next(t, view(3));  // on to node 4: the triplet (0, 3, 4) starts at the homed node
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+  pose = turnInPlace(&p, &t, pose, o.turn_after_node_rad);
+  driveStraight(&p, &t, pose, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(4));
+  ASSERT_EQ(graph_mapper->graph().nodeCount(), 5);
+}
+
+// A leg measures from and to the robot's place: at a node reached by homing that is within the homing's
+// precision of the node's recording place, so each homed end adds its variance; recorded ends add none.
+TEST(PlannerMeasurements, HomedEndsAddTheHomingsPositionVarianceAndRecordedEndsNone) {
+  ExplorationOptions modelled = testOptions(), unmodelled = testOptions();
+  modelled.homing_position_stddev_m = 0.02;
+  unmodelled.homing_position_stddev_m = 0.0;
+  GraphMapper with, without;
+  recordTwoCloseTheLoopAndExtend(modelled, &with);
+  recordTwoCloseTheLoopAndExtend(unmodelled, &without);
+  const double v = 0.02 * 0.02;
+  const ViewGraph& a = with.graph();
+  const ViewGraph& b = without.graph();
+  ASSERT_EQ(a.poseRelations().size(), b.poseRelations().size());
+  int homed_ends_seen = 0;
+  for (std::size_t n = 0; n < a.poseRelations().size(); ++n) {
+    const PoseRelation& ra = a.poseRelations()[n];
+    const PoseRelation& rb = b.poseRelations()[n];
+    ASSERT_EQ(ra.from, rb.from);
+    ASSERT_EQ(ra.to, rb.to);
+    // Node 0 is reached by homing once: it ends the loop 2 → 0 and starts the leg 0 → 3.
+    const int homed = (ra.from == 2 && ra.to == 0) || (ra.from == 0 && ra.to == 3) ? 1 : 0;  // 1 → 2, 3 → 4: none
+    homed_ends_seen += homed;
+    const Eigen::Matrix3d d = ra.covariance - rb.covariance;
+    EXPECT_NEAR(d(0, 0), homed * v, 1e-15) << ra.from << " -> " << ra.to;
+    EXPECT_NEAR(d(1, 1), homed * v, 1e-15) << ra.from << " -> " << ra.to;
+    EXPECT_NEAR(d(0, 1), 0.0, 1e-15);
+    EXPECT_NEAR(d(2, 2), 0.0, 1e-15) << "the heading is not the homing's position";
+  }
+  EXPECT_EQ(homed_ends_seen, 2);
+  ASSERT_EQ(a.triplets().size(), b.triplets().size());
+  int checked = 0;
+  for (std::size_t n = 0; n < a.triplets().size(); ++n) {
+    const TripletMeasurement& ta = a.triplets()[n];
+    ASSERT_EQ(ta.i, b.triplets()[n].i);
+    ASSERT_EQ(ta.k, b.triplets()[n].k);
+    const Eigen::Matrix4d d = ta.covariance - b.triplets()[n].covariance;
+    // (1, 2, 0): k = 0 homed, only x_k; (2, 0, 3): j = 0 homed, only x_j; (0, 3, 4): i = 0 homed, x_j
+    // and x_k alike and together.
+    const bool after_homing = ta.k >= 3;  // (0, 1, 2) starts at node 0 as recorded, not as homed to
+    const double vi = ta.i == 0 && after_homing ? v : 0.0, vj = ta.j == 0 ? v : 0.0, vk = ta.k == 0 ? v : 0.0;
+    EXPECT_NEAR(d(0, 0), vi + vj, 1e-15) << ta.i << " " << ta.j << " " << ta.k;
+    EXPECT_NEAR(d(1, 1), vi + vj, 1e-15);
+    EXPECT_NEAR(d(2, 2), vi + vk, 1e-15);
+    EXPECT_NEAR(d(3, 3), vi + vk, 1e-15);
+    EXPECT_NEAR(d(0, 2), vi, 1e-15);
+    EXPECT_NEAR(d(2, 0), vi, 1e-15);
+    EXPECT_NEAR(d(0, 1), 0.0, 1e-15);
+    checked += vi + vj + vk > 0.0 ? 1 : 0;
+  }
+  EXPECT_EQ(checked, 3);
+  ExplorationOptions bad = testOptions();
+  bad.homing_position_stddev_m = -0.01;
+  EXPECT_THROW(bad.validate(), InvalidArgument);
+}
+
 TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);

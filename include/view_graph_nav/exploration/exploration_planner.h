@@ -105,6 +105,10 @@ struct ExplorationOptions {
   double refine_angle_rad = degToRad(70.0);  // refine steps: nodes with an open angle at least this large
   // Measurement noise beyond the path integrator.
   double heading_offset_variance_rad2 = degToRad(5.0) * degToRad(5.0) / 12.0;  // υ, pixel quantisation
+  // Where a successful homing trial leaves the robot: within this (per axis) of the node's recording
+  // place. A leg that starts or ends at a node reached by homing measures from or to the robot's place,
+  // not the node's, so its pose relation and triplets carry this variance per homed end (0: not modelled).
+  double homing_position_stddev_m = 0.01;
   // The robot's map heading after a successful homing trial to node n: "reset" sets it to φ_n + υ (the
   // paper, eq. 15); "fused" weighs φ_n + υ against the robot's own estimate by their variances
   // (exploration/heading_fusion.h; a node's heading variance is the robot's when it recorded the node).
@@ -230,7 +234,9 @@ class ExplorationPlanner {
     NodeId from = -1;
     NodeId to = -1;
     Pose2 delta;
-    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // the path integrator's (no homing ends)
+    bool from_homed = false;  // the leg started at a node reached by homing
+    bool to_homed = false;    // and ended at one
   };
 
   ExplorationRequest issue(const ExplorationRequest& request);
@@ -253,11 +259,12 @@ class ExplorationPlanner {
   // the robot's heading variance after it.
   double recalibrationOffset(NodeId node, double heading_offset_rad);
   double robotHeadingVariance() const;
-  void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2);
+  // homed: the robot reached the node by homing (recordNode: it stands where it recorded it).
+  void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2, bool homed);
   void optimizeIfDue();
   // Adds the leg's pose relation, heading and (with the previous leg) triplet; false when there is
-  // no leg to link (no start node, or the leg returned to it).
-  bool linkLeg(NodeId to, double end_offset_rad, double end_offset_variance_rad2);
+  // no leg to link (no start node, or the leg returned to it). end_homed: `to` was reached by homing.
+  bool linkLeg(NodeId to, double end_offset_rad, double end_offset_variance_rad2, bool end_homed);
 
   // Nodes reachable over traversable edges within max_hops (−1: any), breadth-first, `from` first.
   std::vector<NodeId> reachable(NodeId from, int max_hops) const;
@@ -294,6 +301,7 @@ class ExplorationPlanner {
   NodeId leg_start_ = -1;
   double leg_start_offset_rad_ = 0.0;
   double leg_start_offset_variance_ = 0.0;
+  bool leg_start_homed_ = false;  // the robot reached leg_start_ by homing (not where it recorded it)
   Snapshot leg_start_view_;
   double leg_direction_map_rad_ = 0.0;
   std::optional<Leg> previous_leg_;
