@@ -59,6 +59,7 @@ planner:
   optimize_method: se2
   escape_distance_m: 0.08          # after a trial ended by repeated avoidance: turn by escape_turn_deg, drive this far
   escape_turn_deg: 0.0             # 0: drive on (the trial's last avoidance episode left the robot facing open space); 180: turn round
+  max_escape_distance_m: 0.32      # each further such trial in a row drives escape_distance_m farther, up to this
   max_record_proximity: 60.0       # raw IR counts above which no node is recorded (keeps nodes clear of obstacles)
   # route following (exploration steps drawn at a node that cannot be extended)
   focus_hops: 4

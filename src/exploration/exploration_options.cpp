@@ -54,6 +54,10 @@ void ExplorationOptions::validate() const {
   }
   requireAtLeast(kWhere, "optimize_every_nodes", optimize_every_nodes, 0);
   requireNonNegative(kWhere, "escape_distance_m", escape_distance_m);
+  if (!(max_escape_distance_m >= escape_distance_m)) {
+    throwExpected(kWhere, "max_escape_distance_m", "at least escape_distance_m (" + formatNumber(escape_distance_m) + ")",
+                  formatNumber(max_escape_distance_m));
+  }
   if (!(std::abs(escape_turn_rad) <= kPi)) {
     throwExpected(kWhere, "escape_turn", "an angle in [-180, 180] degrees", formatNumber(radToDeg(escape_turn_rad)));
   }
@@ -107,6 +111,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.optimize_method = r.optionalString("optimize_method", o.optimize_method);
   o.escape_distance_m = r.optionalDouble("escape_distance_m", o.escape_distance_m);
   o.escape_turn_rad = degToRad(r.optionalDouble("escape_turn_deg", radToDeg(o.escape_turn_rad)));
+  o.max_escape_distance_m = r.optionalDouble("max_escape_distance_m", o.max_escape_distance_m);
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));

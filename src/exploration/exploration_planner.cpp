@@ -94,6 +94,7 @@ void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::
   chain_ = false;
   route_.clear();
   localize_attempts_ = 0;
+  avoidance_failures_in_a_row_ = 0;
   mapper_waits_ = 0;
   status_.finished = false;
   status_.end_reason.clear();
@@ -459,6 +460,7 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   resetLegAt(node, heading_offset_rad, options_.heading_offset_variance_rad2, true);
   status_.current_node = node;
   localize_attempts_ = 0;
+  avoidance_failures_in_a_row_ = 0;
   failed_targets_.clear();
   recognised_leg_ = false;
 }
@@ -582,15 +584,17 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   status_.current_node = -1;
   if (result.reason == "repeated_avoidance") {
     // Forced off repeatedly by obstacles: first get clear a little (unwatched, the move stops at an
-    // obstacle ahead), then re-localise from there.
+    // obstacle ahead), then re-localise from there; farther with each such trial in a row.
+    ++avoidance_failures_in_a_row_;
     ExplorationRequest r;
     r.type = ExplorationRequest::Type::kMove;
     r.move.turn_rad = options_.escape_turn_rad;
-    r.move.distance_m = options_.escape_distance_m;
+    r.move.distance_m = std::min(options_.max_escape_distance_m,
+                                 options_.escape_distance_m * static_cast<double>(avoidance_failures_in_a_row_));
     r.watch = false;
     r.step = ExplorationStep::kRelocalize;
     r.description = "escape: turn " + formatNumber(std::round(radToDeg(options_.escape_turn_rad))) + " deg, drive " +
-                    formatNumber(100 * options_.escape_distance_m) + " cm";
+                    formatNumber(std::round(100 * r.move.distance_m)) + " cm";
     queued_ = r;
   }
 }

@@ -541,6 +541,63 @@ TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
   EXPECT_NE(r.node, 1) << "the node just failed is not the next target";
 }
 
+// A robot in a pocket behind an obstacle: every trial runs into it. Each escape in a row drives farther
+// (escape_distance_m, 2×, 3×, … up to max_escape_distance_m); a homing success starts the row anew.
+TEST_F(Planner, EscapesInARowDriveFartherUpToTheirLimitAndASuccessResetsThem) {
+  ExplorationOptions o = testOptions();
+  o.escape_distance_m = 0.05;
+  o.max_escape_distance_m = 0.12;
+  o.max_localize_attempts = 8;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));  // node 1
+  p.next(t, view(1));
+  const Pose2 off = driveStraight(&p, &t, {o.max_node_distance_m, 0.0, o.turn_after_node_rad}, 0.1);
+  p.onMoveFinished(t, MoveResult::kStopped, view(1));  // off the map
+  std::vector<double> distances;
+  NodeId target = -1;
+  for (int trial = 0; trial < 4; ++trial) {
+    ExplorationRequest r = p.next(t, view(1));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << r.description;
+    ASSERT_EQ(r.step, ExplorationStep::kRelocalize);
+    target = r.node;
+    p.onHomeFinished(t, {false, 0.0, "repeated_avoidance"}, view(1));
+    r = p.next(t, view(1));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+    EXPECT_FALSE(r.watch);
+    distances.push_back(r.move.distance_m);
+    p.onMoveFinished(t, MoveResult::kReached, view(1));
+  }
+  ASSERT_EQ(distances.size(), 4U);
+  EXPECT_DOUBLE_EQ(distances[0], 0.05);
+  EXPECT_DOUBLE_EQ(distances[1], 0.10);
+  EXPECT_DOUBLE_EQ(distances[2], 0.12) << "capped";
+  EXPECT_DOUBLE_EQ(distances[3], 0.12);
+  // The next re-localising trial succeeds; a later trial forced off again escapes the first distance.
+  ExplorationRequest r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  target = r.node;
+  faceAtNode(&p, graph_mapper, t, off, target, 0.0);
+  p.onHomeFinished(t, {true, 0.0, ""}, view(target));
+  ASSERT_EQ(p.status().current_node, target);
+  r = p.next(t, view(target));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+  driveStraight(&p, &t, off, 0.05);
+  p.onMoveFinished(t, MoveResult::kStopped, view(1));
+  r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << r.description;
+  p.onHomeFinished(t, {false, 0.0, "repeated_avoidance"}, view(1));
+  r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  EXPECT_DOUBLE_EQ(r.move.distance_m, 0.05);
+  ExplorationOptions bad = testOptions();
+  bad.max_escape_distance_m = 0.5 * bad.escape_distance_m;
+  EXPECT_THROW(bad.validate(), InvalidArgument);
+}
+
 TEST_F(Planner, RelocalisationHomesToTheBestMatchingNode) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);

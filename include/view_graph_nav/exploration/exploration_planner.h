@@ -91,6 +91,11 @@ struct ExplorationOptions {
   // that space; 180° (the earlier behaviour) turns back towards the obstacle the episode turned away from.
   double escape_distance_m = 0.08;
   double escape_turn_rad = 0.0;
+  // Each further trial in a row that ends by repeated avoidance (no homing success between them) drives
+  // escape_distance_m farther, up to this: a robot in a pocket behind an obstacle, whose every trial
+  // runs into it, gets out of the pocket instead of using up its re-localisation attempts there.
+  // Equal to escape_distance_m: always that far.
+  double max_escape_distance_m = 0.32;
   double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
@@ -313,6 +318,7 @@ class ExplorationPlanner {
   bool chain_ = false;           // route learning: the next leg turns by β from the node just recorded
   double chain_heading_map_rad_ = 0.0;
   int localize_attempts_ = 0;
+  int avoidance_failures_in_a_row_ = 0;  // trials ended by repeated avoidance since the last success
   std::vector<NodeId> route_;    // remaining route (current node first)
   ExplorationStep route_step_ = ExplorationStep::kNone;
   NodeId route_other_ = -1;      // close-loop / verify steps: the node to try from the route's end
