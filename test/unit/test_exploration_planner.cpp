@@ -236,31 +236,41 @@ TEST_F(Planner, NodeStatesTellExtendableNodesFromDeadEnds) {
   EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kDeadEnd);
 }
 
+// Records nodes 1 and 2 from node 0 (legs of d_max, turning as the planner asks) and drives 10 cm on.
+Pose2 recordTwoNodes(ExplorationPlanner* p, double* t, const ExplorationOptions& o) {
+  p->start(*t, {}, Eigen::Matrix3d::Zero());
+  p->next(*t, view(0));
+  Pose2 pose = driveStraight(p, t, {}, o.max_node_distance_m);
+  p->onMoveFinished(*t, MoveResult::kReached, view(1));
+  ExplorationRequest r = p->next(*t, view(1));
+  pose = turnInPlace(p, t, pose, r.move.turn_rad);
+  pose = driveStraight(p, t, pose, o.max_node_distance_m);
+  p->onMoveFinished(*t, MoveResult::kReached, view(2));
+  r = p->next(*t, view(2));
+  pose = turnInPlace(p, t, pose, r.move.turn_rad);
+  return driveStraight(p, t, pose, 0.10);
+}
+
+// From `pose`, faces node 0 (at the origin) and drives to 5 cm from it.
+Pose2 headForNodeZero(ExplorationPlanner* p, double* t, const Pose2& pose) {
+  Pose2 back = pose;
+  const Eigen::Vector2d to0 = -pose.position();
+  back.theta = std::atan2(to0.y(), to0.x());
+  p->onOdometry(*t, back, Eigen::Matrix3d::Zero());
+  return driveStraight(p, t, back, to0.norm() - 0.05);
+}
+
 TEST_F(Planner, SimilarViewInTheFocusRegionClosesALoopAndRecalibrates) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  Pose2 pose = driveStraight(&p, &t, {}, o.max_node_distance_m);
-  p.onMoveFinished(t, MoveResult::kReached, view(1));
-  ExplorationRequest r = p.next(t, view(1));
-  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
-  pose = driveStraight(&p, &t, pose, o.max_node_distance_m);
-  p.onMoveFinished(t, MoveResult::kReached, view(2));
-  r = p.next(t, view(2));
-  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
+  Pose2 pose = recordTwoNodes(&p, &t, o);
   // Heading back towards node 0 …: its view shows up within the focus region.
-  pose = driveStraight(&p, &t, pose, 0.10);
   EXPECT_FALSE(p.onView(t, view(1))) << "node 1 is outside the focus region (and a different view)";
-  Pose2 back = pose;
-  const Eigen::Vector2d to0 = -pose.position();
-  back.theta = std::atan2(to0.y(), to0.x());
-  p.onOdometry(t, back, Eigen::Matrix3d::Zero());
-  pose = driveStraight(&p, &t, back, to0.norm() - 0.05);
+  pose = headForNodeZero(&p, &t, pose);
   EXPECT_TRUE(p.onView(t, view(0)));
   p.onMoveFinished(t, MoveResult::kStopped, view(0));
-  r = p.next(t, view(0));
+  ExplorationRequest r = p.next(t, view(0));
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   EXPECT_EQ(r.node, 0);
   EXPECT_EQ(p.status().target_node, 0);
@@ -280,25 +290,10 @@ void recordTwoCloseTheLoopAndExtend(const ExplorationOptions& o, GraphMapper* gr
   InProcessMapper mapper{graph_mapper};
   ExplorationPlanner p(o, &mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  Pose2 pose = driveStraight(&p, &t, {}, o.max_node_distance_m);
-  p.onMoveFinished(t, MoveResult::kReached, view(1));
-  ExplorationRequest r = p.next(t, view(1));
-  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
-  pose = driveStraight(&p, &t, pose, o.max_node_distance_m);
-  p.onMoveFinished(t, MoveResult::kReached, view(2));
-  r = p.next(t, view(2));
-  pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
-  pose = driveStraight(&p, &t, pose, 0.10);
-  Pose2 back = pose;
-  const Eigen::Vector2d to0 = -pose.position();
-  back.theta = std::atan2(to0.y(), to0.x());
-  p.onOdometry(t, back, Eigen::Matrix3d::Zero());
-  pose = driveStraight(&p, &t, back, to0.norm() - 0.05);
+  Pose2 pose = headForNodeZero(&p, &t, recordTwoNodes(&p, &t, o));
   ASSERT_TRUE(p.onView(t, view(0)));
   p.onMoveFinished(t, MoveResult::kStopped, view(0));
-  r = p.next(t, view(0));
+  ExplorationRequest r = p.next(t, view(0));
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   pose.theta = faceAtNode(&p, *graph_mapper, t, pose, 0, 0.1);
   p.onHomeFinished(t, {true, 0.1, ""}, view(0));
@@ -409,26 +404,10 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
 // then back towards node 0, whose view stops the leg; returns the robot's map heading before the trial
 // ends (its prior).
 double closeLoopToTheStartNode(ExplorationPlanner* p, const GraphMapper& g, double* t, double upsilon) {
-  const ExplorationOptions& o = p->options();
-  p->start(*t, {}, Eigen::Matrix3d::Zero());
-  p->next(*t, view(0));
-  Pose2 pose = driveStraight(p, t, {}, o.max_node_distance_m);
-  p->onMoveFinished(*t, MoveResult::kReached, view(1));
-  ExplorationRequest r = p->next(*t, view(1));
-  pose = turnInPlace(p, t, pose, r.move.turn_rad);
-  pose = driveStraight(p, t, pose, o.max_node_distance_m);
-  p->onMoveFinished(*t, MoveResult::kReached, view(2));
-  r = p->next(*t, view(2));
-  pose = turnInPlace(p, t, pose, r.move.turn_rad);
-  pose = driveStraight(p, t, pose, 0.10);
-  Pose2 back = pose;
-  const Eigen::Vector2d to0 = -pose.position();
-  back.theta = std::atan2(to0.y(), to0.x());
-  p->onOdometry(*t, back, Eigen::Matrix3d::Zero());
-  const Pose2 near = driveStraight(p, t, back, to0.norm() - 0.05);
+  const Pose2 near = headForNodeZero(p, t, recordTwoNodes(p, t, p->options()));
   EXPECT_TRUE(p->onView(*t, view(0)));
   p->onMoveFinished(*t, MoveResult::kStopped, view(0));
-  r = p->next(*t, view(0));
+  const ExplorationRequest r = p->next(*t, view(0));
   EXPECT_EQ(r.node, 0);
   return faceAtNode(p, g, *t, near, 0, upsilon);
 }
