@@ -44,7 +44,7 @@ planner:
   extendable_angle_deg: 100.0      # largest open angle that makes a node extendable
   min_leg_gap_deg: 40.0            # a beta-turned leg keeps this much from the node's other edges
   max_extensions_per_node: 6
-  max_failed_extensions: 2         # extension legs from a node that found nothing new (blocked, or a known node), then not extendable (0: off, the paper)
+  max_failed_extensions: 3         # extension legs from a node that found nothing new (blocked, or a known node), then not extendable (0: off, the paper)
   # route integration
   recognition_similarity: 0.92     # d_corr to a focus-region node that starts a homing trial
   recognition_margin: 0.01         # ... and beats the leg's start node by this much
