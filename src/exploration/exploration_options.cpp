@@ -55,8 +55,8 @@ void ExplorationOptions::validate() const {
   requireAtLeast(kWhere, "optimize_every_nodes", optimize_every_nodes, 0);
   requireNonNegative(kWhere, "escape_distance_m", escape_distance_m);
   if (!(max_escape_distance_m >= escape_distance_m)) {
-    throwExpected(kWhere, "max_escape_distance_m", "at least escape_distance_m (" + formatNumber(escape_distance_m) + ")",
-                  formatNumber(max_escape_distance_m));
+    throwExpected(kWhere, "max_escape_distance_m",
+                  "at least escape_distance_m (" + formatNumber(escape_distance_m) + ")", formatNumber(max_escape_distance_m));
   }
   if (!(std::abs(escape_turn_rad) <= kPi)) {
     throwExpected(kWhere, "escape_turn", "an angle in [-180, 180] degrees", formatNumber(radToDeg(escape_turn_rad)));

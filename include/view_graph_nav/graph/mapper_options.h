@@ -8,9 +8,9 @@
 namespace vgn {
 
 // Reads move_threshold_m, total_move_threshold_m, max_node_updates, max_iterations, relaxation
-// (sweep | window), window_hops, loop_closure_hops (0 = off), loop_closure_action (loop_window | batch)
-// loop_max_iterations and leg_length_terms (relaxation and batch) into *options (absent keys keep its values). Throws ConfigError naming the key
-// and its line.
+// (sweep | window), window_hops, loop_closure_hops (0 = off), loop_closure_action (loop_window | batch),
+// loop_max_iterations and leg_length_terms (relaxation and batch) into *options (absent keys keep its
+// values). Throws ConfigError naming the key and its line.
 void parseMapperSolverKeys(const YamlReader& reader, GraphMapperOptions* options);
 
 }  // namespace vgn
