@@ -236,12 +236,18 @@ TEST_F(Planner, NodeStatesTellExtendableNodesFromDeadEnds) {
   EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kDeadEnd);
 }
 
-// Records nodes 1 and 2 from node 0 (legs of d_max, turning as the planner asks) and drives 10 cm on.
-Pose2 recordTwoNodes(ExplorationPlanner* p, double* t, const ExplorationOptions& o) {
+// Starts at node 0 and records node 1 a leg of d_max straight ahead; returns the robot's odometry pose.
+Pose2 recordNodeOne(ExplorationPlanner* p, double* t, const ExplorationOptions& o) {
   p->start(*t, {}, Eigen::Matrix3d::Zero());
   p->next(*t, view(0));
-  Pose2 pose = driveStraight(p, t, {}, o.max_node_distance_m);
+  const Pose2 pose = driveStraight(p, t, {}, o.max_node_distance_m);
   p->onMoveFinished(*t, MoveResult::kReached, view(1));
+  return pose;
+}
+
+// Records nodes 1 and 2 from node 0 (legs of d_max, turning as the planner asks) and drives 10 cm on.
+Pose2 recordTwoNodes(ExplorationPlanner* p, double* t, const ExplorationOptions& o) {
+  Pose2 pose = recordNodeOne(p, t, o);
   ExplorationRequest r = p->next(*t, view(1));
   pose = turnInPlace(p, t, pose, r.move.turn_rad);
   pose = driveStraight(p, t, pose, o.max_node_distance_m);
@@ -371,10 +377,7 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  driveStraight(&p, &t, {}, o.max_node_distance_m);
-  p.onMoveFinished(t, MoveResult::kReached, view(1));  // node 1
+  recordNodeOne(&p, &t, o);
   // Node 1's leg hits an obstacle; the trial home to node 1 fails.
   p.next(t, view(1));
   p.onMoveFinished(t, MoveResult::kBlocked, view(4));
@@ -496,10 +499,7 @@ TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  driveStraight(&p, &t, {}, o.max_node_distance_m);
-  p.onMoveFinished(t, MoveResult::kReached, view(1));  // node 1
+  recordNodeOne(&p, &t, o);
   p.next(t, view(1));
   driveStraight(&p, &t, {o.max_node_distance_m, 0.0, o.turn_after_node_rad}, 0.1);
   p.onMoveFinished(t, MoveResult::kStopped, view(1));  // paused mid-leg: off the map
@@ -529,10 +529,7 @@ TEST_F(Planner, EscapesInARowDriveFartherUpToTheirLimitAndASuccessResetsThem) {
   o.max_localize_attempts = 8;
   ExplorationPlanner p(o, &mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  driveStraight(&p, &t, {}, o.max_node_distance_m);
-  p.onMoveFinished(t, MoveResult::kReached, view(1));  // node 1
+  recordNodeOne(&p, &t, o);
   p.next(t, view(1));
   const Pose2 off = driveStraight(&p, &t, {o.max_node_distance_m, 0.0, o.turn_after_node_rad}, 0.1);
   p.onMoveFinished(t, MoveResult::kStopped, view(1));  // off the map
