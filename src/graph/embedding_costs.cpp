@@ -9,6 +9,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <ceres/autodiff_cost_function.h>
+#include <ceres/sized_cost_function.h>
 
 #include "view_graph_nav/core/errors.h"
 
@@ -30,6 +31,76 @@ double secondOrderTerm(QuadraticForm form, const Eigen::Matrix4d& covariance) {
   const Eigen::Matrix4d ac = a * covariance;
   return (ac * ac).trace();
 }
+
+// Hand-written Jacobians of the position residuals (the functors in embedding_costs.h give the values):
+// on intel the Jacobian evaluations of the extended batch were a sixth of its time under autodiff.
+// a = x_i − x_j, b = x_k − x_j: ∂s/∂x_i = b, ∂s/∂x_k = a, ∂d/∂x_i = (b_y, −b_x), ∂d/∂x_k = (−a_y, a_x),
+// and ∂/∂x_j = −(∂/∂x_i + ∂/∂x_k). Blocks row-major (residual × coordinate).
+class TripletCostFunction final : public ceres::SizedCostFunction<2, 2, 2, 2> {
+ public:
+  explicit TripletCostFunction(const TripletCost& cost) : cost_(cost) {}
+  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
+    cost_(p[0], p[1], p[2], residual);
+    if (jacobians == nullptr) return true;
+    const double ax = p[0][0] - p[1][0], ay = p[0][1] - p[1][1];
+    const double bx = p[2][0] - p[1][0], by = p[2][1] - p[1][1];
+    const double ws = cost_.dot_weight, wd = cost_.cross_weight;
+    const double di[4] = {ws * bx, ws * by, wd * by, -wd * bx};
+    const double dk[4] = {ws * ax, ws * ay, -wd * ay, wd * ax};
+    for (int e = 0; e < 4; ++e) {
+      if (jacobians[0] != nullptr) jacobians[0][e] = di[e];
+      if (jacobians[1] != nullptr) jacobians[1][e] = -(di[e] + dk[e]);
+      if (jacobians[2] != nullptr) jacobians[2][e] = dk[e];
+    }
+    return true;
+  }
+
+ private:
+  TripletCost cost_;
+};
+
+// {i, j, i}: ∂s/∂x_i = 2a = −∂s/∂x_j; the cross residual is constant.
+class GoAndReturnCostFunction final : public ceres::SizedCostFunction<2, 2, 2> {
+ public:
+  explicit GoAndReturnCostFunction(const GoAndReturnCost& cost) : cost_(cost) {}
+  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
+    cost_(p[0], p[1], residual);
+    if (jacobians == nullptr) return true;
+    const double g[4] = {2.0 * cost_.dot_weight * (p[0][0] - p[1][0]), 2.0 * cost_.dot_weight * (p[0][1] - p[1][1]),
+                         0.0, 0.0};
+    for (int e = 0; e < 4; ++e) {
+      if (jacobians[0] != nullptr) jacobians[0][e] = g[e];
+      if (jacobians[1] != nullptr) jacobians[1][e] = -g[e];
+    }
+    return true;
+  }
+
+ private:
+  GoAndReturnCost cost_;
+};
+
+// r = w (|x_j − x_i|² − |t|²): ∂r/∂x_j = 2w (x_j − x_i) = −∂r/∂x_i.
+class LegLengthCostFunction final : public ceres::SizedCostFunction<1, 2, 2> {
+ public:
+  explicit LegLengthCostFunction(const LegLengthCost& cost) : cost_(cost) {}
+  bool Evaluate(double const* const* p, double* residual, double** jacobians) const override {
+    cost_(p[0], p[1], residual);
+    if (jacobians == nullptr) return true;
+    const double gx = 2.0 * cost_.weight * (p[1][0] - p[0][0]), gy = 2.0 * cost_.weight * (p[1][1] - p[0][1]);
+    if (jacobians[0] != nullptr) {
+      jacobians[0][0] = -gx;
+      jacobians[0][1] = -gy;
+    }
+    if (jacobians[1] != nullptr) {
+      jacobians[1][0] = gx;
+      jacobians[1][1] = gy;
+    }
+    return true;
+  }
+
+ private:
+  LegLengthCost cost_;
+};
 
 }  // namespace
 
@@ -176,12 +247,8 @@ double headingObjective(const ViewGraph& graph, const EmbeddingOptions& options)
 }
 
 ceres::CostFunction* newTripletCostFunction(const TripletMeasurement& m, const EmbeddingOptions& options) {
-  if (m.k == m.i) {
-    return new ceres::AutoDiffCostFunction<GoAndReturnCost, 2, 2, 2>(
-        new GoAndReturnCost(makeGoAndReturnCost(m, options)));
-  }
-  return new ceres::AutoDiffCostFunction<TripletCost, 2, 2, 2, 2>(
-      new TripletCost(makeTripletCost(m, options)));
+  if (m.k == m.i) return new GoAndReturnCostFunction(makeGoAndReturnCost(m, options));
+  return new TripletCostFunction(makeTripletCost(m, options));
 }
 
 ceres::CostFunction* newHeadingCostFunction(const HeadingMeasurement& m, const EmbeddingOptions& options) {
@@ -189,8 +256,7 @@ ceres::CostFunction* newHeadingCostFunction(const HeadingMeasurement& m, const E
 }
 
 ceres::CostFunction* newLegLengthCostFunction(const PoseRelation& relation, const EmbeddingOptions& options) {
-  return new ceres::AutoDiffCostFunction<LegLengthCost, 1, 2, 2>(
-      new LegLengthCost(makeLegLengthCost(relation, options)));
+  return new LegLengthCostFunction(makeLegLengthCost(relation, options));
 }
 
 ceres::CostFunction* newSe2CostFunction(const PoseRelation& relation) {

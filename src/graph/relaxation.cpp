@@ -66,7 +66,7 @@ void evaluateTerm(const LocalTerm& t, const T* xu, T* r) {
 
 double localCost(const std::vector<LocalTerm>& terms, const Eigen::Vector2d& x) {
   double cost = 0.0;
-  double r[2];
+  double r[2] = {0.0, 0.0};  // a leg-length term sets r[0] only
   for (const LocalTerm& t : terms) {
     evaluateTerm(t, x.data(), r);
     cost += r[0] * r[0] + r[1] * r[1];

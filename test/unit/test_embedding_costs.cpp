@@ -7,6 +7,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <ceres/cost_function.h>
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include "view_graph_nav/core/errors.h"
@@ -263,6 +264,71 @@ TEST(TripletCost, CeresCostFunctionMatchesTheFunctorAndHasThreeBlocks) {
   makeTripletCost(m)(xi, xj, xk, r_functor);
   EXPECT_DOUBLE_EQ(r[0], r_functor[0]);
   EXPECT_DOUBLE_EQ(r[1], r_functor[1]);
+}
+
+// The hand-written Jacobians of the position cost functions against the exact derivatives of the same
+// functors (Ceres' Jets, as its autodiff computes them), at points away from the measurement (non-zero
+// residuals), and with a null block (a constant parameter).
+template <int kResiduals, int kBlocks, typename Functor>
+void expectJacobiansEqualJets(const ceres::CostFunction& hand, const Functor& functor,
+                              const std::vector<Eigen::Vector2d>& points) {
+  using Jet = ceres::Jet<double, 2 * kBlocks>;
+  ASSERT_EQ(hand.num_residuals(), kResiduals);
+  ASSERT_EQ(hand.parameter_block_sizes(), std::vector<int32_t>(kBlocks, 2));
+  ASSERT_EQ(points.size(), static_cast<std::size_t>(kBlocks));
+  Jet x[kBlocks][2], r[kResiduals];
+  for (int b = 0; b < kBlocks; ++b) {
+    for (int c = 0; c < 2; ++c) x[b][c] = Jet(points[static_cast<std::size_t>(b)][c], 2 * b + c);
+  }
+  if constexpr (kBlocks == 3) {
+    functor(x[0], x[1], x[2], r);
+  } else {
+    functor(x[0], x[1], r);
+  }
+  const double* params[kBlocks];
+  double jac[kBlocks][2 * kResiduals], residual[kResiduals];
+  double* jacobians[kBlocks];
+  for (int b = 0; b < kBlocks; ++b) {
+    params[b] = points[static_cast<std::size_t>(b)].data();
+    jacobians[b] = jac[b];
+  }
+  ASSERT_TRUE(hand.Evaluate(params, residual, jacobians));
+  for (int row = 0; row < kResiduals; ++row) {
+    EXPECT_DOUBLE_EQ(residual[row], r[row].a);
+    for (int b = 0; b < kBlocks; ++b) {
+      for (int c = 0; c < 2; ++c) {
+        const double exact = r[row].v[2 * b + c];
+        EXPECT_NEAR(jac[b][2 * row + c], exact, 1e-12 * (1.0 + std::abs(exact))) << "row " << row << " block " << b;
+      }
+    }
+  }
+  // A null block is skipped and the others are written as before; residuals alone need no Jacobians.
+  const std::vector<double> first(jac[0], jac[0] + 2 * kResiduals);
+  jacobians[1] = nullptr;
+  ASSERT_TRUE(hand.Evaluate(params, residual, jacobians));
+  EXPECT_EQ(std::vector<double>(jac[0], jac[0] + 2 * kResiduals), first);
+  ASSERT_TRUE(hand.Evaluate(params, residual, nullptr));
+  EXPECT_DOUBLE_EQ(residual[0], r[0].a);
+}
+
+TEST(PositionCostFunctions, HandWrittenJacobiansEqualTheExactDerivatives) {
+  const EmbeddingOptions options;
+  const TripletMeasurement m = measurement({1.2, 0.4}, {1.0, 1.6}, inheritedCovariance(0.02));
+  std::unique_ptr<ceres::CostFunction> triplet(newTripletCostFunction(m, options));
+  expectJacobiansEqualJets<2, 3>(*triplet, makeTripletCost(m, options), {{0.1, -0.2}, {1.0, 0.5}, {1.3, 1.4}});
+  expectJacobiansEqualJets<2, 3>(*triplet, makeTripletCost(m, options), {{-2.0, 0.7}, {0.3, -1.1}, {0.35, -1.05}});
+
+  TripletMeasurement back = measurement({1.5, -0.3}, {0.01, -0.02}, inheritedCovariance(0.02));
+  back.k = back.i;
+  std::unique_ptr<ceres::CostFunction> go_and_return(newTripletCostFunction(back, options));
+  expectJacobiansEqualJets<2, 2>(*go_and_return, makeGoAndReturnCost(back, options), {{0.2, 0.1}, {1.6, -0.1}});
+
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Identity() * 1e-4;
+  cov(0, 1) = cov(1, 0) = 3e-5;
+  const PoseRelation leg{0, 1, Pose2{0.8, -0.3, 0.4}, cov};
+  std::unique_ptr<ceres::CostFunction> length(newLegLengthCostFunction(leg, options));
+  expectJacobiansEqualJets<1, 2>(*length, makeLegLengthCost(leg, options), {{0.2, 0.1}, {1.1, -0.3}});
+  expectJacobiansEqualJets<1, 2>(*length, makeLegLengthCost(leg, options), {{-0.4, 2.0}, {-0.41, 2.02}});
 }
 
 TEST(GoAndReturnCost, PassesNodeIOnceAndEqualsTheTripletWithIRepeated) {

@@ -134,7 +134,9 @@ Eigen::Vector3d se2Error(const Pose2& pose_i, const Pose2& pose_j, const Pose2& 
 // χ² = Σ eᵀΩe over the graph's pose relations at its current poses (Ω = covariance⁻¹).
 double se2Chi2(const ViewGraph& graph);
 
-// Ceres autodiff cost functions (caller owns; pass to a Problem, which takes ownership).
+// Ceres cost functions (caller owns; pass to a Problem, which takes ownership): the triplet and
+// leg-length ones with hand-written Jacobians (checked against autodiff in test_embedding_costs), the
+// heading and SE(2) ones by autodiff.
 ceres::CostFunction* newTripletCostFunction(const TripletMeasurement& m, const EmbeddingOptions& options);
 ceres::CostFunction* newHeadingCostFunction(const HeadingMeasurement& m, const EmbeddingOptions& options);
 ceres::CostFunction* newSe2CostFunction(const PoseRelation& relation);
