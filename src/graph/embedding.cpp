@@ -97,7 +97,9 @@ SolveReport solveTripletBatch(ViewGraph* graph, const EmbeddingOptions& options)
   SolveReport report;
   report.converged = true;
   const int n = graph->nodeCount();
-  if (options.initialise_from_headings) initialiseFromHeadings(graph, options);
+  // The start's linear headings without its Gauss–Newton steps on eq. 18: the heading solve below is
+  // eq. 18 itself, to the solver's tolerances (the steps would cost a Ceres solve of their own).
+  if (options.initialise_from_headings) initialiseFromHeadings(graph, options, 0);
 
   // Positions, eq. 10. Gauge: x_0 fixed, y_1 fixed (the paper's P_0 = 0, y_1 = 0, held at their values),
   // or with far_node_rotation_gauge the farthest node from x_0 held on its line through x_0.

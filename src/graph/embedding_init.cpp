@@ -269,7 +269,7 @@ void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, co
   solvePositions(graph, phi, relations, index, unknowns, x);
 }
 
-HeadingInitReport initialiseFromHeadings(ViewGraph* graph, const EmbeddingOptions& options) {
+HeadingInitReport initialiseFromHeadings(ViewGraph* graph, const EmbeddingOptions& options, int refine_iterations) {
   if (graph == nullptr) throw InvalidArgument("initialiseFromHeadings: graph is null");
   const int n = graph->nodeCount();
   std::vector<double> phi(static_cast<std::size_t>(n));
@@ -278,7 +278,7 @@ HeadingInitReport initialiseFromHeadings(ViewGraph* graph, const EmbeddingOption
     phi[static_cast<std::size_t>(v)] = graph->node(v).pose.theta;
     x[static_cast<std::size_t>(v)] = graph->node(v).pose.position();
   }
-  const HeadingInitReport report = initialHeadings(*graph, options, &phi);
+  const HeadingInitReport report = initialHeadings(*graph, options, &phi, 20, refine_iterations);
   initialPositions(*graph, phi, &x);
   for (int v = 0; v < n; ++v) {
     const std::size_t s = static_cast<std::size_t>(v);

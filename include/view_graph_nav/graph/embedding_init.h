@@ -40,7 +40,8 @@ void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, st
 void initialPositions(const ViewGraph& graph, const std::vector<double>& phi, const std::vector<NodeId>& free_nodes,
                       std::vector<Eigen::Vector2d>* x);
 
-// Both, written into the graph's poses.
-HeadingInitReport initialiseFromHeadings(ViewGraph* graph, const EmbeddingOptions& options = {});
+// Both, written into the graph's poses (refine_iterations as for initialHeadings).
+HeadingInitReport initialiseFromHeadings(ViewGraph* graph, const EmbeddingOptions& options = {},
+                                         int refine_iterations = 5);
 
 }  // namespace vgn
