@@ -266,10 +266,12 @@ std::vector<std::vector<int>> incidentEdges(const PoseGraph2D& graph) {
   return incident;
 }
 
-// The pairs (a, b) of positions in a node's incident-edge list, by increasing gap, at most `cap`.
-std::vector<std::pair<int, int>> edgePairs(int degree, int cap) {
+// The pairs (a, b) of positions in a node's incident-edge list, by increasing gap, at most `cap`
+// (gap 1 only with consecutive_only).
+std::vector<std::pair<int, int>> edgePairs(int degree, int cap, bool consecutive_only) {
   std::vector<std::pair<int, int>> pairs;
-  for (int gap = 1; gap < degree; ++gap) {
+  const int max_gap = consecutive_only ? 1 : degree;
+  for (int gap = 1; gap < degree && gap <= max_gap; ++gap) {
     for (int a = 0; a + gap < degree; ++a) {
       if (static_cast<int>(pairs.size()) >= cap) return pairs;
       pairs.emplace_back(a, a + gap);
@@ -334,7 +336,8 @@ int tripletCountForPoseGraph(const PoseGraph2D& graph, const PoseGraphImportOpti
   int count = options.go_and_return_triplets ? static_cast<int>(graph.edges.size()) : 0;
   for (const auto& incident : incidentEdges(graph)) {
     const int degree = static_cast<int>(incident.size());
-    count += static_cast<int>(edgePairs(degree, options.max_triplets_per_node).size());
+    const auto pairs = edgePairs(degree, options.max_triplets_per_node, options.consecutive_pairs_only);
+    count += static_cast<int>(pairs.size());
   }
   count += static_cast<int>(twoHopTriplets(graph, incidentEdges(graph), options.two_hop_triplets_per_edge).size());
   return count;
@@ -379,7 +382,8 @@ ViewGraph viewGraphFromPoseGraph(const PoseGraph2D& graph, const PoseGraphImport
   for (std::size_t j = 0; j < incident.size(); ++j) {
     const auto& edges_j = incident[j];
     const int node_j = static_cast<int>(j);
-    for (const auto& [p, q] : edgePairs(static_cast<int>(edges_j.size()), options.max_triplets_per_node)) {
+    for (const auto& [p, q] : edgePairs(static_cast<int>(edges_j.size()), options.max_triplets_per_node,
+                                         options.consecutive_pairs_only)) {
       const PoseGraphEdge& e1 = graph.edges[static_cast<std::size_t>(edges_j[static_cast<std::size_t>(p)])];
       const PoseGraphEdge& e2 = graph.edges[static_cast<std::size_t>(edges_j[static_cast<std::size_t>(q)])];
       const int node_i = e1.from == node_j ? e1.to : e1.from;
@@ -429,6 +433,9 @@ ViewGraph viewGraphFromPoseGraph(const PoseGraph2D& graph, const PoseGraphImport
 PoseGraphImportOptions poseGraphImportOptions() {
   PoseGraphImportOptions o;
   o.two_hop_triplets_per_edge = 1;
+  // d − 1 pairs at a node of degree d (the independent angles): on intel 3.3× the SE(2) time instead
+  // of 4.0×, and closer to the SE(2) optimum on intel, ring and manhattan alike (README).
+  o.consecutive_pairs_only = true;
   // The leg-length terms measure |t|² once per edge; a go-and-return triplet would measure it again
   // (as if independent) with a residual quadratic in a leg of near-zero length, whose cost has no
   // curvature there: on intel it is the slow tail of the solve (21 iterations with it, 15 without).

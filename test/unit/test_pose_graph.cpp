@@ -548,6 +548,37 @@ TEST(PoseGraphTripletTest, NumberOfTripletsAndTheCap) {
   EXPECT_EQ(vg.triplets()[1].k, 2);
 }
 
+TEST(PoseGraphTripletTest, ConsecutivePairsOnlyMakeDegreeMinusOneTripletsPerNode) {
+  // A star: node 0 with four edges (to 1..4) in file order, plus the path 1-2 (degrees 4, 2, 2, 1, 1).
+  PoseGraph2D g;
+  g.poses = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  for (const auto& [i, j] : std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {0, 3}, {0, 4}, {1, 2}}) {
+    const Pose2 z = between(g.poses[static_cast<std::size_t>(i)], g.poses[static_cast<std::size_t>(j)]);
+    g.edges.push_back({i, j, z, anisotropicInformation(0.05, 0.03, 0.02, 0.1)});
+  }
+  g.had_vertices = true;
+  PoseGraphImportOptions all;
+  all.go_and_return_triplets = false;
+  PoseGraphImportOptions consecutive = all;
+  consecutive.consecutive_pairs_only = true;
+  // All pairs: C(4,2) + 1 + 1 = 8; consecutive: (4 − 1) + 1 + 1 = 5.
+  EXPECT_EQ(tripletCountForPoseGraph(g, all), 8);
+  EXPECT_EQ(tripletCountForPoseGraph(g, consecutive), 5);
+  const ViewGraph vg = viewGraphFromPoseGraph(g, consecutive);
+  ASSERT_EQ(vg.triplets().size(), 5u);
+  // Node 0's triplets chain its edges in file order: (1, 0, 2), (2, 0, 3), (3, 0, 4).
+  for (int t = 0; t < 3; ++t) {
+    EXPECT_EQ(vg.triplets()[static_cast<std::size_t>(t)].i, t + 1);
+    EXPECT_EQ(vg.triplets()[static_cast<std::size_t>(t)].j, 0);
+    EXPECT_EQ(vg.triplets()[static_cast<std::size_t>(t)].k, t + 2);
+  }
+  // The cap still applies, and the extension's import uses the consecutive pairs.
+  consecutive.max_triplets_per_node = 2;
+  EXPECT_EQ(tripletCountForPoseGraph(g, consecutive), 4);
+  EXPECT_TRUE(poseGraphImportOptions().consecutive_pairs_only);
+  EXPECT_FALSE(PoseGraphImportOptions{}.consecutive_pairs_only);
+}
+
 TEST(PoseGraphTripletTest, ViewGraphFromPoseGraphCarriesTheMeasurements) {
   const PoseGraph2D g = squareWithDiagonal();
   const ViewGraph vg = viewGraphFromPoseGraph(g);

@@ -101,6 +101,12 @@ struct PoseGraphImportOptions {
   // edges; at most this many are used, taken by increasing gap in the node's incident-edge order
   // (gap 1 first: (e0,e1), (e1,e2), … chains all incident edges, then (e0,e2), …). Must be >= 0.
   int max_triplets_per_node = 12;
+  // Extension of the paper (false = every pair up to the cap): only the d − 1 pairs of consecutive
+  // incident edges, (e0,e1), (e1,e2), …, at a node of degree d (still at most max_triplets_per_node).
+  // They fix the d − 1 independent angles between d edges; the other pairs measure the same angles
+  // again, sharing their legs' noise, as if independent — and couple every two neighbours of the node,
+  // which fills the normal equations (intel: 8 316 triplets against 10 372, factor 20 % sparser).
+  bool consecutive_pairs_only = false;
   bool go_and_return_triplets = true;  // one {i, j, i} per edge
   // Extension of the paper (0 = the paper's pairs only): two-hop triplets. For every edge u–v and each
   // of its ends u, up to this many triplets (i, u, w) whose leg u → w is the edge composed with an edge
@@ -113,9 +119,9 @@ struct PoseGraphImportOptions {
   int two_hop_triplets_per_edge = 0;
 };
 
-// The import options that go with poseGraphEmbeddingOptions() (the extended objective): the paper's
-// pair triplets plus one two-hop triplet per edge end, without the go-and-return triplets (the
-// leg-length terms measure the same |t|²).
+// The import options that go with poseGraphEmbeddingOptions() (the extended objective): pair triplets
+// of consecutive incident edges plus one two-hop triplet per edge end, without the go-and-return
+// triplets (the leg-length terms measure the same |t|²).
 PoseGraphImportOptions poseGraphImportOptions();
 
 // Covariance of the measurement vector (x, y, θ) of an edge under the graph's noise convention:
