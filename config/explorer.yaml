@@ -45,6 +45,8 @@ planner:
   min_leg_gap_deg: 40.0            # a beta-turned leg keeps this much from the node's other edges
   max_extensions_per_node: 6
   max_failed_extensions: 3         # extension legs from a node that found nothing new (blocked, or a known node), then not extendable (0: off, the paper)
+  max_bypass_steps: 0              # a leg blocked before it recorded a node steps aside along the obstacle and drives on, this many times, before it is a dead end (0: off, the paper)
+  bypass_step_m: 0.08              # how far each step aside goes (at right angles to the leg)
   # route integration
   recognition_similarity: 0.92     # d_corr to a focus-region node that starts a homing trial
   recognition_margin: 0.01         # ... and beats the leg's start node by this much

@@ -38,6 +38,11 @@ void ExplorationOptions::validate() const {
   requireNonNegative(kWhere, "min_leg_gap_rad", min_leg_gap_rad);
   requireAtLeast(kWhere, "max_extensions_per_node", max_extensions_per_node, 1);
   requireAtLeast(kWhere, "max_failed_extensions", max_failed_extensions, 0);
+  requireAtLeast(kWhere, "max_bypass_steps", max_bypass_steps, 0);
+  if (!(bypass_step_m > 0.0 && bypass_step_m <= max_node_distance_m)) {
+    throwExpected(kWhere, "bypass_step_m", "in (0, max_node_distance_m = " + formatNumber(max_node_distance_m) + "]",
+                  formatNumber(bypass_step_m));
+  }
   if (!(recognition_similarity >= -1.0 && recognition_similarity <= 1.0)) {
     throwExpected(kWhere, "recognition_similarity", "a number in [-1, 1]", formatNumber(recognition_similarity));
   }
@@ -99,6 +104,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.min_leg_gap_rad = degToRad(r.optionalDouble("min_leg_gap_deg", radToDeg(o.min_leg_gap_rad)));
   o.max_extensions_per_node = r.optionalInt("max_extensions_per_node", o.max_extensions_per_node);
   o.max_failed_extensions = r.optionalInt("max_failed_extensions", o.max_failed_extensions);
+  o.max_bypass_steps = r.optionalInt("max_bypass_steps", o.max_bypass_steps);
+  o.bypass_step_m = r.optionalDouble("bypass_step_m", o.bypass_step_m);
   o.recognition_similarity = r.optionalDouble("recognition_similarity", o.recognition_similarity);
   o.recognition_margin = r.optionalDouble("recognition_margin", o.recognition_margin);
   o.min_recognition_distance_m = r.optionalDouble("min_recognition_distance_m", o.min_recognition_distance_m);

@@ -278,6 +278,8 @@ ExplorationRequest ExplorationPlanner::decideAtNode() {
 ExplorationRequest ExplorationPlanner::extendFrom(NodeId node, double direction_map_rad, ExplorationStep step) {
   ++extensions_[node];
   leg_direction_map_rad_ = wrapAngle(direction_map_rad);
+  bypass_steps_ = 0;
+  bypass_lateral_ = false;
   ExplorationRequest r;
   r.type = ExplorationRequest::Type::kMove;
   r.move.turn_rad = wrapAngle(direction_map_rad - mapPose().theta);
@@ -287,6 +289,25 @@ ExplorationRequest ExplorationPlanner::extendFrom(NodeId node, double direction_
   r.description = std::string(toString(step)) + " from " + nodeName(node) + " towards " +
                   formatNumber(std::round(radToDeg(leg_direction_map_rad_))) + " deg";
   return issue(r);
+}
+
+ExplorationRequest ExplorationPlanner::bypassMove(bool lateral, ExplorationStep step) {
+  const double direction = wrapAngle(leg_direction_map_rad_ + (lateral ? bypass_side_ * 0.5 * kPi : 0.0));
+  ExplorationRequest r;
+  r.type = ExplorationRequest::Type::kMove;
+  r.move.turn_rad = wrapAngle(direction - mapPose().theta);
+  // On along the leg: what is left of d_max from the start node, at least one step.
+  r.move.distance_m = lateral ? options_.bypass_step_m
+                              : std::max(options_.bypass_step_m,
+                                         options_.max_node_distance_m - relative_.pose().position().norm());
+  r.watch = true;  // route learning and integration go on
+  r.step = step;
+  r.description = std::string(toString(step)) + " from " + nodeName(leg_start_) + ": " +
+                  (lateral ? std::string("step ") + (bypass_side_ > 0 ? "left" : "right") + " of the obstacle (" +
+                                 std::to_string(bypass_steps_) + " of " + std::to_string(options_.max_bypass_steps) + ")"
+                           : std::string("on towards ") + formatNumber(std::round(radToDeg(leg_direction_map_rad_))) +
+                                 " deg");
+  return r;
 }
 
 Eigen::Vector2d ExplorationPlanner::odomGoalOf(NodeId node) {
@@ -370,6 +391,9 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
   recognised_ = -1;
   record_pending_ = false;
   const bool escape = !pending_.watch;
+  const ExplorationStep step = pending_.step;
+  const bool lateral = bypass_lateral_;
+  bypass_lateral_ = false;
   pending_.type = ExplorationRequest::Type::kWait;  // consumed
   if (escape) {
     status_.current_node = -1;  // re-localise next
@@ -388,6 +412,11 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       pending_.type = ExplorationRequest::Type::kWait;
       return;
     }
+    // A step aside that ended where it should: drive on along the leg.
+    if (lateral && result == MoveResult::kReached && leg_start_ >= 0) {
+      queued_ = bypassMove(false, step);
+      return;
+    }
     // At d_max a node is recorded, unless an obstacle is within the IR's reach there: a node that close
     // to an obstacle could not be homed to (avoidance would end every trial), so the leg counts as a
     // dead end like a blocked one.
@@ -400,12 +429,20 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       status_.current_node = -1;
       return;
     }
-    // Blocked (or failed) before a new node was recorded: a dead-end edge at the start node, then back.
+    // Blocked (or failed) before a new node was recorded: step aside and on (max_bypass_steps) …
     const NodeId start = leg_start_;
     if (start < 0) {
       status_.current_node = -1;
       return;
     }
+    if (result == MoveResult::kBlocked && !lateral && bypass_steps_ < options_.max_bypass_steps) {
+      if (bypass_steps_ == 0) bypass_side_ = rng_.uniform(0.0, 1.0) < 0.5 ? 1.0 : -1.0;
+      ++bypass_steps_;
+      bypass_lateral_ = true;
+      queued_ = bypassMove(true, step);
+      return;
+    }
+    // … or a dead-end edge at the start node, then back.
     bool duplicate = false;
     for (double b : mapper_->graph().node(start).dead_end_bearings_rad) {
       duplicate = duplicate || angularDistance(b, leg_direction_map_rad_) < kDuplicateDeadEndRad;

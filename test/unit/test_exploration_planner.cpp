@@ -78,6 +78,19 @@ TEST(ExplorationOptions, InconsistentValuesAreRefusedNamingTheField) {
   o = testOptions();
   o.max_time_s = -5.0;
   EXPECT_THROW(o.validate(), InvalidArgument);
+  for (double step : {0.0, -0.05, 0.31}) {
+    o = testOptions();
+    o.bypass_step_m = step;
+    try {
+      o.validate();
+      FAIL() << "bypass_step_m " << step << " accepted";
+    } catch (const InvalidArgument& e) {
+      EXPECT_NE(std::string(e.what()).find("bypass_step_m"), std::string::npos) << e.what();
+    }
+  }
+  o = testOptions();
+  o.max_bypass_steps = -1;
+  EXPECT_THROW(o.validate(), InvalidArgument);
   EXPECT_NO_THROW(testOptions().validate());
 }
 
@@ -94,6 +107,10 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
   EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).recalibration, "reset");
   EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).max_failed_extensions, 0);
   EXPECT_EQ(parseExplorationOptions(YamlReader(YAML::Load("{max_failed_extensions: 2}"), "test.yaml")).max_failed_extensions, 2);
+  const ExplorationOptions bypass =
+      parseExplorationOptions(YamlReader(YAML::Load("{max_bypass_steps: 3, bypass_step_m: 0.05}"), "test.yaml"));
+  EXPECT_EQ(bypass.max_bypass_steps, 3);
+  EXPECT_DOUBLE_EQ(bypass.bypass_step_m, 0.05);
   for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}",
                               "{max_failed_extensions: -1}"}) {
     try {
@@ -206,6 +223,82 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
   ASSERT_EQ(again.type, ExplorationRequest::Type::kMove);
   EXPECT_GT(std::abs(wrapAngle(again.move.turn_rad + p.mapPose().theta)), degToRad(90.0))
       << "the dead end closes the old direction";
+}
+
+// Bypass (max_bypass_steps): the leg of node 0 (towards 0 rad) is blocked 10 cm out. Returns the pose
+// after the first step aside, and that step's request.
+Pose2 blockedThenStepAside(ExplorationPlanner* p, double* t, ExplorationRequest* aside) {
+  p->start(*t, {}, Eigen::Matrix3d::Zero());
+  p->next(*t, view(0));
+  const Pose2 hit = driveStraight(p, t, {}, 0.10);
+  p->onMoveFinished(*t, MoveResult::kBlocked, view(3));
+  *aside = p->next(*t, view(3));
+  const Pose2 turned = turnInPlace(p, t, hit, aside->move.turn_rad);
+  return driveStraight(p, t, turned, aside->move.distance_m);
+}
+
+TEST_F(Planner, ABlockedLegStepsAsideAndDrivesOnUpToItsLimitThenIsADeadEnd) {
+  ExplorationOptions o = testOptions();
+  o.max_bypass_steps = 2;
+  o.bypass_step_m = 0.08;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  ExplorationRequest aside;
+  Pose2 pose = blockedThenStepAside(&p, &t, &aside);
+  EXPECT_TRUE(graph_mapper.graph().node(0).dead_end_bearings_rad.empty()) << "not a dead end yet";
+  ASSERT_EQ(aside.type, ExplorationRequest::Type::kMove);
+  EXPECT_TRUE(aside.watch);
+  EXPECT_EQ(aside.step, ExplorationStep::kExtend);
+  EXPECT_NEAR(std::abs(aside.move.turn_rad), kPi / 2, 1e-9) << "at right angles to the leg";
+  EXPECT_DOUBLE_EQ(aside.move.distance_m, 0.08);
+  const double side = aside.move.turn_rad > 0.0 ? 1.0 : -1.0;
+  for (int k = 1; k <= 2; ++k) {
+    p.onMoveFinished(t, MoveResult::kReached, view(3));
+    // On along the leg's direction, for what is left of d_max from node 0.
+    const ExplorationRequest on = p.next(t, view(3));
+    ASSERT_EQ(on.type, ExplorationRequest::Type::kMove);
+    EXPECT_TRUE(on.watch);
+    EXPECT_NEAR(wrapAngle(on.move.turn_rad + p.mapPose().theta), 0.0, 1e-9);
+    EXPECT_NEAR(on.move.distance_m, o.max_node_distance_m - p.legPose().position().norm(), 1e-9);
+    pose = turnInPlace(&p, &t, pose, on.move.turn_rad);
+    p.onMoveFinished(t, MoveResult::kBlocked, view(3));  // the obstacle is still in front
+    if (k == 2) break;
+    const ExplorationRequest again = p.next(t, view(3));
+    ASSERT_EQ(again.type, ExplorationRequest::Type::kMove);
+    EXPECT_NEAR(wrapAngle(again.move.turn_rad + p.mapPose().theta), side * kPi / 2, 1e-9) << "the same side";
+    pose = driveStraight(&p, &t, turnInPlace(&p, &t, pose, again.move.turn_rad), again.move.distance_m);
+  }
+  EXPECT_NEAR(p.legPose().y, side * 0.16, 1e-9);
+  // Two steps aside used up: now a dead end at node 0 (the leg's bearing), and back.
+  ASSERT_EQ(graph_mapper.graph().node(0).dead_end_bearings_rad.size(), 1u);
+  EXPECT_NEAR(graph_mapper.graph().node(0).dead_end_bearings_rad[0], 0.0, 1e-12);
+  const ExplorationRequest back = p.next(t, view(3));
+  ASSERT_EQ(back.type, ExplorationRequest::Type::kMove);
+  EXPECT_FALSE(back.watch);
+  EXPECT_EQ(back.step, ExplorationStep::kReturn);
+  EXPECT_NEAR(back.move.distance_m, std::hypot(0.10, 0.16) - o.min_recognition_distance_m, 1e-9);
+}
+
+TEST_F(Planner, AStepAsidePastTheObstacleRecordsTheNodeBeyondIt) {
+  ExplorationOptions o = testOptions();
+  o.max_bypass_steps = 1;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  ExplorationRequest aside;
+  Pose2 pose = blockedThenStepAside(&p, &t, &aside);
+  p.onMoveFinished(t, MoveResult::kReached, view(3));
+  const ExplorationRequest on = p.next(t, view(3));
+  pose = driveStraight(&p, &t, turnInPlace(&p, &t, pose, on.move.turn_rad), on.move.distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(4));  // at its end: a node, as at d_max
+  ASSERT_EQ(graph_mapper.graph().nodeCount(), 2);
+  EXPECT_TRUE(graph_mapper.graph().node(0).dead_end_bearings_rad.empty());
+  const PoseRelation& rel = graph_mapper.graph().poseRelations().at(0);
+  const double side = aside.move.turn_rad > 0.0 ? 1.0 : -1.0;
+  EXPECT_NEAR(rel.delta.x, 0.10 + on.move.distance_m, 1e-9);
+  EXPECT_NEAR(rel.delta.y, side * o.bypass_step_m, 1e-9);
+  EXPECT_EQ(p.status().current_node, 1);
+  // Without steps aside (the default, the paper's) the same block is a dead end at once.
+  EXPECT_EQ(ExplorationOptions{}.max_bypass_steps, 0);
 }
 
 TEST_F(Planner, NodeStatesTellExtendableNodesFromDeadEnds) {

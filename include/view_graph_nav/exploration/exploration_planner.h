@@ -71,6 +71,14 @@ struct ExplorationOptions {
   // Extends the paper: a node from which this many extension legs found nothing new (blocked, or
   // homing to a node already in the graph) is no longer extendable, whatever its open angle. 0 = off.
   int max_failed_extensions = 0;
+  // Extends the paper (0 steps = off: a blocked leg is a dead end at once): a watched leg blocked before
+  // it recorded a node steps aside by bypass_step_m at right angles to the leg (to one side, drawn once
+  // per leg) and drives on in the leg's direction, up to max_bypass_steps times; only then is it a dead
+  // end. The legs leave a node along open-angle bisectors, so an opening narrower than their spacing — a
+  // doorway, a gap in a barrier — is found only by a leg that happens to point into it; stepping along
+  // the obstacle probes its face for one.
+  int max_bypass_steps = 0;
+  double bypass_step_m = 0.08;
   // Route integration.
   double recognition_similarity = 0.92;      // d_corr to a focus node that starts a homing trial
   double recognition_margin = 0.01;          // and it must beat the start node's d_corr by this much
@@ -251,6 +259,8 @@ class ExplorationPlanner {
   ExplorationRequest extendFrom(NodeId node, double direction_map_rad, ExplorationStep step);
   ExplorationRequest homeTo(NodeId node, ExplorationStep step, const std::string& description);
   ExplorationRequest relocalize(const Snapshot& view);
+  // The bypass of a blocked leg (max_bypass_steps): the step aside (lateral) or the drive on along the leg.
+  ExplorationRequest bypassMove(bool lateral, ExplorationStep step);
   // Plans the route to `target` and returns its first hop (or the step itself when already there); a
   // default request (kFinished, not issued) when the target is unreachable.
   ExplorationRequest followRouteTo(NodeId target, ExplorationStep step, NodeId other = -1);
@@ -309,6 +319,9 @@ class ExplorationPlanner {
   bool leg_start_homed_ = false;  // the robot reached leg_start_ by homing (not where it recorded it)
   Snapshot leg_start_view_;
   double leg_direction_map_rad_ = 0.0;
+  int bypass_steps_ = 0;         // steps aside the running leg has taken (max_bypass_steps)
+  double bypass_side_ = 1.0;     // +1: to the left of the leg, −1: to the right
+  bool bypass_lateral_ = false;  // the move in flight is a step aside
   std::optional<Leg> previous_leg_;
   ExplorationRequest pending_;                 // the request in flight
   std::optional<ExplorationRequest> queued_;   // decided by an outcome, returned by the next next()
