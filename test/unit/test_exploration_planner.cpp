@@ -54,6 +54,20 @@ double faceAtNode(ExplorationPlanner* p, const GraphMapper& g, double t, Pose2 a
   return p->mapPose().theta;
 }
 
+// After the leg of node 0 (towards 0 rad) ended blocked for good: one dead end at node 0 along the leg,
+// and the next request the unwatched move back along the leg (returned).
+ExplorationRequest deadEndAtNodeZeroAndBack(ExplorationPlanner* p, const GraphMapper& g, double t) {
+  EXPECT_EQ(g.graph().node(0).dead_end_bearings_rad.size(), 1u);
+  if (!g.graph().node(0).dead_end_bearings_rad.empty()) {
+    EXPECT_NEAR(g.graph().node(0).dead_end_bearings_rad[0], 0.0, 1e-12);
+  }
+  const ExplorationRequest back = p->next(t, view(3));
+  EXPECT_EQ(back.type, ExplorationRequest::Type::kMove);
+  EXPECT_FALSE(back.watch);
+  EXPECT_EQ(back.step, ExplorationStep::kReturn);
+  return back;
+}
+
 class Planner : public ::testing::Test {
  protected:
   GraphMapper graph_mapper;
@@ -195,14 +209,9 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
   p.next(t, view(0));
   const Pose2 hit = driveStraight(&p, &t, {}, 0.10);
   p.onMoveFinished(t, MoveResult::kBlocked, view(3));
-  ASSERT_EQ(graph_mapper.graph().node(0).dead_end_bearings_rad.size(), 1u);
-  EXPECT_NEAR(graph_mapper.graph().node(0).dead_end_bearings_rad[0], 0.0, 1e-12);
   // Back along the leg first (unwatched: turn round, drive what is left of it beyond the recognition
   // distance), then home to the node.
-  const ExplorationRequest back = p.next(t, view(3));
-  ASSERT_EQ(back.type, ExplorationRequest::Type::kMove);
-  EXPECT_FALSE(back.watch);
-  EXPECT_EQ(back.step, ExplorationStep::kReturn);
+  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, graph_mapper, t);
   EXPECT_NEAR(std::abs(back.move.turn_rad), kPi, 1e-9);
   EXPECT_NEAR(back.move.distance_m, 0.10 - testOptions().min_recognition_distance_m, 1e-9);
   const Pose2 turned = turnInPlace(&p, &t, hit, back.move.turn_rad);
@@ -270,12 +279,7 @@ TEST_F(Planner, ABlockedLegStepsAsideAndDrivesOnUpToItsLimitThenIsADeadEnd) {
   }
   EXPECT_NEAR(p.legPose().y, side * 0.16, 1e-9);
   // Two steps aside used up: now a dead end at node 0 (the leg's bearing), and back.
-  ASSERT_EQ(graph_mapper.graph().node(0).dead_end_bearings_rad.size(), 1u);
-  EXPECT_NEAR(graph_mapper.graph().node(0).dead_end_bearings_rad[0], 0.0, 1e-12);
-  const ExplorationRequest back = p.next(t, view(3));
-  ASSERT_EQ(back.type, ExplorationRequest::Type::kMove);
-  EXPECT_FALSE(back.watch);
-  EXPECT_EQ(back.step, ExplorationStep::kReturn);
+  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, graph_mapper, t);
   EXPECT_NEAR(back.move.distance_m, std::hypot(0.10, 0.16) - o.min_recognition_distance_m, 1e-9);
 }
 
