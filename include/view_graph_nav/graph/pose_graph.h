@@ -105,7 +105,8 @@ struct PoseGraphImportOptions {
   // incident edges, (e0,e1), (e1,e2), …, at a node of degree d (still at most max_triplets_per_node).
   // They fix the d − 1 independent angles between d edges; the other pairs measure the same angles
   // again, sharing their legs' noise, as if independent — and couple every two neighbours of the node,
-  // which fills the normal equations (intel: 8 316 triplets against 10 372, factor 20 % sparser).
+  // which fills the normal equations (intel: 8 316 triplets against 10 372; the Cholesky factor has
+  // 8 % fewer blocks and takes 13 % fewer operations).
   bool consecutive_pairs_only = false;
   bool go_and_return_triplets = true;  // one {i, j, i} per edge
   // Extension of the paper (0 = the paper's pairs only): two-hop triplets. For every edge u–v and each
