@@ -2,6 +2,8 @@
 // and what both add to the mapper — the leg's pose relation and heading, and with the previous leg the
 // triplet; a leg measured from or to a node reached by homing carries the homing's arrival error there.
 // The planner's decisions are in exploration_planner.cpp and exploration_route_following.cpp.
+#include <algorithm>
+
 #include "view_graph_nav/exploration/exploration_planner.h"
 
 #include "view_graph_nav/graph/measurements.h"
@@ -93,8 +95,10 @@ void ExplorationPlanner::recordNode(const Snapshot& view) {
 void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   const ViewEdge* before = leg_start_ >= 0 && leg_start_ != node ? mapper_->graph().findEdge(leg_start_, node) : nullptr;
   const bool new_edge = leg_start_ >= 0 && leg_start_ != node && before == nullptr;
-  if (pending_.step == ExplorationStep::kVerify && before != nullptr && before->kind == EdgeKind::kNonTraversable) {
+  if ((pending_.step == ExplorationStep::kVerify || options_.retry_failed_edges) && before != nullptr &&
+      before->kind == EdgeKind::kNonTraversable) {
     mapper_->markEdge(leg_start_, node, EdgeKind::kTraversable);  // the non-edge was wrong
+    if (options_.retry_failed_edges) edge_failures_.erase({std::min(leg_start_, node), std::max(leg_start_, node)});
   }
   if (!new_edge && recognised_leg_ && leg_start_ >= 0 && leg_start_ != node) {
     // A watched leg that only found a node already linked to its start: the open angle would not change

@@ -122,6 +122,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));
+  o.retry_failed_edges = r.optionalBool("retry_failed_edges", o.retry_failed_edges);
   o.focus_hops = r.optionalInt("focus_hops", o.focus_hops);
   o.p_close_loop = r.optionalDouble("p_close_loop", o.p_close_loop);
   o.p_extend = r.optionalDouble("p_extend", o.p_extend);

@@ -86,35 +86,64 @@ std::vector<NodeId> ExplorationPlanner::reachable(NodeId from, int max_hops) con
   return out;
 }
 
-std::vector<NodeId> ExplorationPlanner::planRoute(NodeId from, NodeId to) {
+ExplorationPlanner::RouteTree ExplorationPlanner::routeTree(NodeId from, NodeId to, double non_traversable_weight) const {
   const ViewGraph& g = mapper_->graph();
   const std::size_t n = static_cast<std::size_t>(g.nodeCount());
-  std::vector<double> cost(n, std::numeric_limits<double>::infinity());
-  std::vector<NodeId> parent(n, -1);
+  RouteTree tree{std::vector<double>(n, std::numeric_limits<double>::infinity()), std::vector<NodeId>(n, -1)};
   using Item = std::pair<double, NodeId>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  cost[static_cast<std::size_t>(from)] = 0.0;
+  tree.cost[static_cast<std::size_t>(from)] = 0.0;
   queue.push({0.0, from});
   while (!queue.empty()) {
     const auto [c, u] = queue.top();
     queue.pop();
-    if (c > cost[static_cast<std::size_t>(u)]) continue;
+    if (c > tree.cost[static_cast<std::size_t>(u)]) continue;
     if (u == to) break;
-    for (NodeId v : g.traversableNeighbours(u)) {
+    for (NodeId v : g.neighbours(u)) {
+      const bool traversable = g.findEdge(u, v)->kind == EdgeKind::kTraversable;
+      if (!traversable && !std::isfinite(non_traversable_weight)) continue;
       // §4: the number of measurements on an edge is its weight, so routes spread the measurements.
-      const double w = std::max(1, mapper_->measurementsOn(u, v));
-      if (c + w < cost[static_cast<std::size_t>(v)]) {
-        cost[static_cast<std::size_t>(v)] = c + w;
-        parent[static_cast<std::size_t>(v)] = u;
+      const double w = std::max(1, mapper_->measurementsOn(u, v)) + (traversable ? 0.0 : non_traversable_weight);
+      if (c + w < tree.cost[static_cast<std::size_t>(v)]) {
+        tree.cost[static_cast<std::size_t>(v)] = c + w;
+        tree.parent[static_cast<std::size_t>(v)] = u;
         queue.push({c + w, v});
       }
     }
   }
-  if (!std::isfinite(cost[static_cast<std::size_t>(to)])) return {};
+  return tree;
+}
+
+namespace {
+
+std::vector<NodeId> routeFromTree(const std::vector<NodeId>& parent, NodeId to) {
   std::vector<NodeId> route;
   for (NodeId v = to; v != -1; v = parent[static_cast<std::size_t>(v)]) route.push_back(v);
   std::reverse(route.begin(), route.end());
   return route;
+}
+
+// A failed edge is retried only where no route over traversable edges is left: it weighs as much as
+// this many measured edges.
+constexpr double kRetryEdgeWeight = 1000.0;
+
+}  // namespace
+
+std::vector<NodeId> ExplorationPlanner::planRoute(NodeId from, NodeId to) {
+  const RouteTree tree = routeTree(from, to, std::numeric_limits<double>::infinity());
+  if (!std::isfinite(tree.cost[static_cast<std::size_t>(to)])) return {};
+  return routeFromTree(tree.parent, to);
+}
+
+std::vector<NodeId> ExplorationPlanner::retryRouteToExtendable(NodeId from) {
+  const RouteTree tree = routeTree(from, -1, kRetryEdgeWeight);
+  NodeId best = -1;
+  for (const ViewNode& v : mapper_->graph().nodes()) {
+    const double c = tree.cost[static_cast<std::size_t>(v.id)];
+    if (v.id == from || !std::isfinite(c) || failed_targets_.count(v.id) != 0 || direct_failures_[v.id] >= 2) continue;
+    if ((best < 0 || c < tree.cost[static_cast<std::size_t>(best)]) && extendable(v.id)) best = v.id;
+  }
+  return best < 0 ? std::vector<NodeId>{} : routeFromTree(tree.parent, best);
 }
 
 ExplorationRequest ExplorationPlanner::routeHop() {
@@ -172,8 +201,20 @@ ExplorationRequest ExplorationPlanner::drawStep() {
       break;
     }
   }
+  if (nearest_extendable < 0 && options_.retry_failed_edges) {
+    // None over traversable edges: a route over the edges trials failed on too (a failure may have been
+    // an avoidance episode, and the edge was driven once) to the nearest extendable node so reached …
+    const std::vector<NodeId> retry = retryRouteToExtendable(n);
+    if (retry.size() > 1) {
+      ++direct_failures_[retry.back()];  // counted as tried until the robot gets there
+      route_ = retry;
+      route_step_ = ExplorationStep::kExtend;
+      route_other_ = -1;
+      return routeHop();
+    }
+  }
   if (nearest_extendable < 0) {
-    // None over traversable edges: the nearest extendable node anywhere, straight by its metric vector.
+    // … else the nearest extendable node anywhere, straight by its metric vector.
     NodeId nearest = -1;
     double best = std::numeric_limits<double>::infinity();
     const Eigen::Vector2d here = g.node(n).pose.position();

@@ -125,6 +125,8 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
       parseExplorationOptions(YamlReader(YAML::Load("{max_bypass_steps: 3, bypass_step_m: 0.05}"), "test.yaml"));
   EXPECT_EQ(bypass.max_bypass_steps, 3);
   EXPECT_DOUBLE_EQ(bypass.bypass_step_m, 0.05);
+  EXPECT_FALSE(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).retry_failed_edges);
+  EXPECT_TRUE(parseExplorationOptions(YamlReader(YAML::Load("{retry_failed_edges: true}"), "test.yaml")).retry_failed_edges);
   for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}",
                               "{max_failed_extensions: -1}"}) {
     try {
@@ -785,6 +787,51 @@ TEST_F(Planner, ANodeWhoseExtensionsKeepFailingIsNoLongerExtendableAndTheRunEnds
   }
   EXPECT_EQ(legs, 6);
   EXPECT_EQ(q.status().end_reason, "explored");
+}
+
+TEST(PlannerRetry, WithRetryFailedEdgesAFailedEdgeIsRetriedBeforeTheRunEndsAndASuccessRestoresIt) {
+  for (const bool retry : {false, true}) {
+    SCOPED_TRACE(retry ? "retry_failed_edges" : "off");
+    GraphMapper graph_mapper;
+    InProcessMapper mapper{&graph_mapper};
+    ExplorationOptions o = testOptions();
+    o.max_failed_extensions = 1;
+    o.retry_failed_edges = retry;
+    ExplorationPlanner p(o, &mapper, 1);
+    double t = 0.0;
+    Pose2 pose = recordNodeOne(&p, &t, o);
+    // Node 1's leg is blocked at once: node 1 is no longer extendable; the robot homes back to it.
+    const ExplorationRequest leg = p.next(t, view(1));
+    ASSERT_EQ(leg.type, ExplorationRequest::Type::kMove);
+    pose = turnInPlace(&p, &t, pose, leg.move.turn_rad);
+    p.onMoveFinished(t, MoveResult::kBlocked, view(4));
+    const ExplorationRequest back = p.next(t, view(4));
+    ASSERT_EQ(back.type, ExplorationRequest::Type::kHome);
+    ASSERT_EQ(back.node, 1);
+    faceAtNode(&p, graph_mapper, t, pose, 1, 0.0);
+    p.onHomeFinished(t, {true, 0.0, ""}, view(1));
+    ASSERT_EQ(p.status().current_node, 1);
+    // The only edge, to the extendable node 0, failed twice (marked non-traversable).
+    graph_mapper.markEdge(0, 1, EdgeKind::kNonTraversable);
+    const ExplorationRequest r = p.next(t, view(1));
+    if (!retry) {  // nothing extendable over traversable edges, and node 0 only over the failed one
+      EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+      EXPECT_EQ(r.end_reason, "explored");
+      continue;
+    }
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+    EXPECT_EQ(r.node, 0);
+    EXPECT_EQ(r.step, ExplorationStep::kFollow);
+    EXPECT_EQ(p.route(), (std::vector<NodeId>{1, 0}));
+    faceAtNode(&p, graph_mapper, t, {}, 0, 0.0);
+    p.onHomeFinished(t, {true, 0.0, ""}, view(0));
+    EXPECT_EQ(p.status().current_node, 0);
+    ASSERT_NE(graph_mapper.graph().findEdge(0, 1), nullptr);
+    EXPECT_EQ(graph_mapper.graph().findEdge(0, 1)->kind, EdgeKind::kTraversable) << "the trial drove it";
+    const ExplorationRequest extend = p.next(t, view(0));
+    EXPECT_EQ(extend.type, ExplorationRequest::Type::kMove);
+    EXPECT_EQ(extend.step, ExplorationStep::kExtend);
+  }
 }
 
 // A mapper that is down: every call throws MapperUnavailable.

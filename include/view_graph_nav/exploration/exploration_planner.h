@@ -109,6 +109,11 @@ struct ExplorationOptions {
   int optimize_every_nodes = 10;
   std::string optimize_method = "se2";
   // Route following.
+  // Extends the paper (false = off): when no extendable node is left over traversable edges, route to
+  // the nearest one over the edges a trial failed on too, before the straight line of the metric vector
+  // (an edge was driven once, and one failed trial may have been an avoidance detour); a successful
+  // trial along a non-traversable edge makes it traversable again (off: only a verify step's does).
+  bool retry_failed_edges = false;
   int focus_hops = 4;
   double p_close_loop = 0.3;
   double p_extend = 0.4;
@@ -284,6 +289,16 @@ class ExplorationPlanner {
   // Nodes reachable over traversable edges within max_hops (−1: any), breadth-first, `from` first.
   std::vector<NodeId> reachable(NodeId from, int max_hops) const;
   std::vector<NodeId> planRoute(NodeId from, NodeId to);
+  // Dijkstra from `from` (stopping once `to` is settled, when given) over the traversable edges, and over
+  // the non-traversable ones too when non_traversable_weight is finite (each weighing that much more).
+  struct RouteTree {
+    std::vector<double> cost;
+    std::vector<NodeId> parent;
+  };
+  RouteTree routeTree(NodeId from, NodeId to, double non_traversable_weight) const;
+  // The nearest extendable node over all edges (the failed ones as a last resort, kRetryEdgeWeight each)
+  // and the route to it; empty when none is left to try (failed_targets_, direct_failures_).
+  std::vector<NodeId> retryRouteToExtendable(NodeId from);
   bool extendable(NodeId node);
   int extensionsOf(NodeId node) const;
   // The node's bearings (nodeBearings) plus the directions closed by the planner, and with_nearby the
@@ -342,7 +357,7 @@ class ExplorationPlanner {
   std::set<NodeId> tried_verify_;
   std::set<NodeId> tried_refine_;
   std::map<std::pair<NodeId, NodeId>, int> edge_failures_;
-  std::map<NodeId, int> direct_failures_;  // straight trials (no route) to a node, until it is reached  // failed trials along learned edges
+  std::map<NodeId, int> direct_failures_;  // trials to a node without a traversable route, until it is reached
   std::set<NodeId> failed_targets_;  // homing targets that failed since the robot last stood at a node
 };
 
