@@ -64,7 +64,7 @@ planner:
   max_escape_distance_m: 0.32      # each further such trial in a row drives escape_distance_m farther, up to this
   max_record_proximity: 60.0       # raw IR counts above which no node is recorded (keeps nodes clear of obstacles)
   # route following (exploration steps drawn at a node that cannot be extended)
-  retry_failed_edges: false        # no extendable node left over traversable edges: route over failed edges too before the straight line; a success there restores the edge (false: off, the paper)
+  retry_failed_edges: true         # no extendable node left over traversable edges: route over failed edges too before the straight line; a success there restores the edge (false: off, the paper)
   focus_hops: 4
   p_close_loop: 0.3
   p_extend: 0.4
