@@ -86,7 +86,8 @@ std::vector<NodeId> ExplorationPlanner::reachable(NodeId from, int max_hops) con
   return out;
 }
 
-ExplorationPlanner::RouteTree ExplorationPlanner::routeTree(NodeId from, NodeId to, double non_traversable_weight) const {
+ExplorationPlanner::RouteTree ExplorationPlanner::routeTree(NodeId from, NodeId to, double non_traversable_weight,
+                                                           const std::set<std::pair<NodeId, NodeId>>* skip) const {
   const ViewGraph& g = mapper_->graph();
   const std::size_t n = static_cast<std::size_t>(g.nodeCount());
   RouteTree tree{std::vector<double>(n, std::numeric_limits<double>::infinity()), std::vector<NodeId>(n, -1)};
@@ -101,7 +102,10 @@ ExplorationPlanner::RouteTree ExplorationPlanner::routeTree(NodeId from, NodeId 
     if (u == to) break;
     for (NodeId v : g.neighbours(u)) {
       const bool traversable = g.findEdge(u, v)->kind == EdgeKind::kTraversable;
-      if (!traversable && !std::isfinite(non_traversable_weight)) continue;
+      if (!traversable && (!std::isfinite(non_traversable_weight) ||
+                           (skip != nullptr && skip->count({std::min(u, v), std::max(u, v)}) != 0))) {
+        continue;
+      }
       // §4: the number of measurements on an edge is its weight, so routes spread the measurements.
       const double w = std::max(1, mapper_->measurementsOn(u, v)) + (traversable ? 0.0 : non_traversable_weight);
       if (c + w < tree.cost[static_cast<std::size_t>(v)]) {
@@ -136,7 +140,7 @@ std::vector<NodeId> ExplorationPlanner::planRoute(NodeId from, NodeId to) {
 }
 
 std::vector<NodeId> ExplorationPlanner::retryRouteToExtendable(NodeId from) {
-  const RouteTree tree = routeTree(from, -1, kRetryEdgeWeight);
+  const RouteTree tree = routeTree(from, -1, kRetryEdgeWeight, &retried_edges_);
   NodeId best = -1;
   for (const ViewNode& v : mapper_->graph().nodes()) {
     const double c = tree.cost[static_cast<std::size_t>(v.id)];
@@ -207,6 +211,12 @@ ExplorationRequest ExplorationPlanner::drawStep() {
     const std::vector<NodeId> retry = retryRouteToExtendable(n);
     if (retry.size() > 1) {
       ++direct_failures_[retry.back()];  // counted as tried until the robot gets there
+      for (std::size_t h = 0; h + 1 < retry.size(); ++h) {  // each failed edge is retried once
+        const ViewEdge* e = g.findEdge(retry[h], retry[h + 1]);
+        if (e != nullptr && e->kind == EdgeKind::kNonTraversable) {
+          retried_edges_.insert({std::min(retry[h], retry[h + 1]), std::max(retry[h], retry[h + 1])});
+        }
+      }
       route_ = retry;
       route_step_ = ExplorationStep::kExtend;
       route_other_ = -1;

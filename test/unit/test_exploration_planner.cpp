@@ -789,9 +789,11 @@ TEST_F(Planner, ANodeWhoseExtensionsKeepFailingIsNoLongerExtendableAndTheRunEnds
   EXPECT_EQ(q.status().end_reason, "explored");
 }
 
-TEST(PlannerRetry, WithRetryFailedEdgesAFailedEdgeIsRetriedBeforeTheRunEndsAndASuccessRestoresIt) {
-  for (const bool retry : {false, true}) {
-    SCOPED_TRACE(retry ? "retry_failed_edges" : "off");
+TEST(PlannerRetry, WithRetryFailedEdgesAFailedEdgeIsRetriedOnceBeforeTheRunEndsAndASuccessRestoresIt) {
+  enum class Mode { kOff, kRetrySucceeds, kRetryFails };
+  for (const Mode mode : {Mode::kOff, Mode::kRetrySucceeds, Mode::kRetryFails}) {
+    const bool retry = mode != Mode::kOff;
+    SCOPED_TRACE(static_cast<int>(mode));
     GraphMapper graph_mapper;
     InProcessMapper mapper{&graph_mapper};
     ExplorationOptions o = testOptions();
@@ -823,6 +825,20 @@ TEST(PlannerRetry, WithRetryFailedEdgesAFailedEdgeIsRetriedBeforeTheRunEndsAndAS
     EXPECT_EQ(r.node, 0);
     EXPECT_EQ(r.step, ExplorationStep::kFollow);
     EXPECT_EQ(p.route(), (std::vector<NodeId>{1, 0}));
+    if (mode == Mode::kRetryFails) {
+      // The retry fails too; back at node 1 the edge is not retried a second time: the run ends.
+      p.onHomeFinished(t, {false, 0.0, "too_many_iterations"}, view(4));
+      const ExplorationRequest home = p.next(t, view(1));
+      ASSERT_EQ(home.type, ExplorationRequest::Type::kHome);
+      ASSERT_EQ(home.node, 1);
+      faceAtNode(&p, graph_mapper, t, pose, 1, 0.0);
+      p.onHomeFinished(t, {true, 0.0, ""}, view(1));
+      const ExplorationRequest end = p.next(t, view(1));
+      EXPECT_EQ(end.type, ExplorationRequest::Type::kFinished);
+      EXPECT_EQ(end.end_reason, "explored");
+      EXPECT_EQ(graph_mapper.graph().findEdge(0, 1)->kind, EdgeKind::kNonTraversable);
+      continue;
+    }
     faceAtNode(&p, graph_mapper, t, {}, 0, 0.0);
     p.onHomeFinished(t, {true, 0.0, ""}, view(0));
     EXPECT_EQ(p.status().current_node, 0);

@@ -295,9 +295,12 @@ class ExplorationPlanner {
     std::vector<double> cost;
     std::vector<NodeId> parent;
   };
-  RouteTree routeTree(NodeId from, NodeId to, double non_traversable_weight) const;
-  // The nearest extendable node over all edges (the failed ones as a last resort, kRetryEdgeWeight each)
-  // and the route to it; empty when none is left to try (failed_targets_, direct_failures_).
+  // Non-traversable edges in `skip` are left out either way.
+  RouteTree routeTree(NodeId from, NodeId to, double non_traversable_weight,
+                      const std::set<std::pair<NodeId, NodeId>>* skip = nullptr) const;
+  // The nearest extendable node over all edges (the failed ones as a last resort, kRetryEdgeWeight each,
+  // each failed edge retried once) and the route to it; empty when none is left to try (failed_targets_,
+  // direct_failures_, retried_edges_).
   std::vector<NodeId> retryRouteToExtendable(NodeId from);
   bool extendable(NodeId node);
   int extensionsOf(NodeId node) const;
@@ -357,6 +360,7 @@ class ExplorationPlanner {
   std::set<NodeId> tried_verify_;
   std::set<NodeId> tried_refine_;
   std::map<std::pair<NodeId, NodeId>, int> edge_failures_;
+  std::set<std::pair<NodeId, NodeId>> retried_edges_;  // non-traversable edges a retry route has crossed
   std::map<NodeId, int> direct_failures_;  // trials to a node without a traversable route, until it is reached
   std::set<NodeId> failed_targets_;  // homing targets that failed since the robot last stood at a node
 };
