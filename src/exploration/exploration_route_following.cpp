@@ -139,12 +139,17 @@ std::vector<NodeId> ExplorationPlanner::planRoute(NodeId from, NodeId to) {
   return routeFromTree(tree.parent, to);
 }
 
+bool ExplorationPlanner::untriedTarget(NodeId node) const {
+  const auto it = direct_failures_.find(node);
+  return failed_targets_.count(node) == 0 && (it == direct_failures_.end() || it->second < 2);
+}
+
 std::vector<NodeId> ExplorationPlanner::retryRouteToExtendable(NodeId from) {
   const RouteTree tree = routeTree(from, -1, kRetryEdgeWeight, &retried_edges_);
   NodeId best = -1;
   for (const ViewNode& v : mapper_->graph().nodes()) {
     const double c = tree.cost[static_cast<std::size_t>(v.id)];
-    if (v.id == from || !std::isfinite(c) || failed_targets_.count(v.id) != 0 || direct_failures_[v.id] >= 2) continue;
+    if (v.id == from || !std::isfinite(c) || !untriedTarget(v.id)) continue;
     if ((best < 0 || c < tree.cost[static_cast<std::size_t>(best)]) && extendable(v.id)) best = v.id;
   }
   return best < 0 ? std::vector<NodeId>{} : routeFromTree(tree.parent, best);
@@ -231,7 +236,7 @@ ExplorationRequest ExplorationPlanner::drawStep() {
     for (const ViewNode& v : g.nodes()) {
       const double d = (v.pose.position() - here).norm();
       const ViewEdge* e = g.findEdge(n, v.id);
-      if (v.id != n && d < best && failed_targets_.count(v.id) == 0 && direct_failures_[v.id] < 2 &&
+      if (v.id != n && d < best && untriedTarget(v.id) &&
           (e == nullptr || e->kind == EdgeKind::kTraversable) && extendable(v.id)) {
         best = d;
         nearest = v.id;

@@ -302,6 +302,8 @@ class ExplorationPlanner {
   // each failed edge retried once) and the route to it; empty when none is left to try (failed_targets_,
   // direct_failures_, retried_edges_).
   std::vector<NodeId> retryRouteToExtendable(NodeId from);
+  // Neither failed since the robot last stood at a node nor tried twice without a traversable route.
+  bool untriedTarget(NodeId node) const;
   bool extendable(NodeId node);
   int extensionsOf(NodeId node) const;
   // The node's bearings (nodeBearings) plus the directions closed by the planner, and with_nearby the
