@@ -21,8 +21,10 @@
 //    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch;
 //    counters escalations, us_per_node (mean relaxation time per arriving node) and max_ms_per_node.
 //    Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after rigid alignment) and
-//    time_vs_se2 (its time over the median SE(2) time); with ground truth also
-//    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×.
+//    time_vs_se2 (batch methods: the median over 7 rounds of its time over the SE(2) solve's just before
+//    it; replays: their time over the median SE(2) time); with ground truth also rms_ratio_se2 (its RMS
+//    error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×. Every method solves to the pose graphs'
+//    tolerance (poseGraphSe2Options: |Δcost| ≤ 1e-9·cost).
 //    The data folder is the first argument left after the benchmark flags, else the environment
 //    variable VGN_POSEGRAPH_DIR, else /work/shared/data/posegraph; a missing file skips that
 //    benchmark with an error message.
@@ -354,7 +356,7 @@ const Se2Reference& se2Reference(const std::string& file, const ViewGraph& impor
   std::vector<double> times;
   for (int run = 0; run < 5; ++run) {
     ViewGraph g = imported;
-    EmbeddingOptions o;
+    EmbeddingOptions o = poseGraphSe2Options();
     o.max_iterations = 500;
     times.push_back(solveSe2Batch(&g, o).time_s);
     ref.poses = nodePoses(g);
@@ -362,6 +364,24 @@ const Se2Reference& se2Reference(const std::string& file, const ViewGraph& impor
   std::sort(times.begin(), times.end());
   ref.time_s = times[2];
   return cache.emplace(file, ref).first->second;
+}
+
+// A batch method's time over the SE(2) baseline's, robust to a machine whose speed wanders (a shared
+// VM's timings vary by ±20 % from one second to the next): kPairedRounds rounds, each the SE(2) solve and
+// then the method's solve back to back on fresh copies of the graph; the median of the rounds' ratios.
+constexpr int kPairedRounds = 7;
+template <typename Solve>
+double pairedTimeRatio(const ViewGraph& imported, Solve solve) {
+  EmbeddingOptions se2_options = poseGraphSe2Options();
+  se2_options.max_iterations = 500;
+  std::vector<double> ratios;
+  for (int round = 0; round < kPairedRounds; ++round) {
+    ViewGraph a = imported, b = imported;
+    const double se2 = solveSe2Batch(&a, se2_options).time_s;
+    ratios.push_back(solve(&b) / se2);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  return ratios[kPairedRounds / 2];
 }
 
 void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::string& truth_file,
@@ -381,7 +401,7 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
                                method == Method::kRelaxationLoopBatch;
   const ViewGraph imported =
       viewGraphFromPoseGraph(pg, extended_import ? poseGraphImportOptions() : PoseGraphImportOptions{});
-  EmbeddingOptions options;
+  EmbeddingOptions options = poseGraphSe2Options();  // every method to the pose graphs' tolerance
   options.max_iterations = 500;
   for (auto _ : state) {
     ViewGraph g = imported;
@@ -389,6 +409,7 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     int iterations = 0;
     ReplayStats replay;
     bool converged = true;
+    double paired_ratio = -1.0;  // batch methods: the median of the paired time ratios
     EmbeddingOptions objective_options = options;  // the weights Q_p is reported with
     switch (method) {
       case Method::kSe2: {
@@ -396,6 +417,8 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
         solve_time = r.time_s;
         iterations = r.iterations;
         converged = r.converged;
+        paired_ratio =
+            pairedTimeRatio(imported, [&options](ViewGraph* h) { return solveSe2Batch(h, options).time_s; });
         break;
       }
       case Method::kTripletBatch:
@@ -412,6 +435,7 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
         solve_time = r.time_s;
         iterations = r.iterations;
         converged = r.converged;
+        paired_ratio = pairedTimeRatio(imported, [&o](ViewGraph* h) { return solveTripletBatch(h, o).time_s; });
         break;
       }
       case Method::kRelaxation:
@@ -458,7 +482,7 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
     if (!truth.poses.empty()) state.counters["rms_vs_truth_m"] = alignedRms(poses, truth.poses);
     const Se2Reference& ref = se2Reference(file, imported);
     state.counters["rms_vs_se2_m"] = alignedRms(poses, ref.poses);
-    state.counters["time_vs_se2"] = solve_time / ref.time_s;
+    state.counters["time_vs_se2"] = paired_ratio > 0.0 ? paired_ratio : solve_time / ref.time_s;
     if (!truth.poses.empty()) {
       state.counters["rms_ratio_se2"] = alignedRms(poses, truth.poses) / alignedRms(ref.poses, truth.poses);
     }

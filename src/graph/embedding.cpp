@@ -81,8 +81,14 @@ double secondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-EmbeddingOptions poseGraphEmbeddingOptions() {
+EmbeddingOptions poseGraphSe2Options() {
   EmbeddingOptions o;
+  o.function_tolerance = 1e-9;
+  return o;
+}
+
+EmbeddingOptions poseGraphEmbeddingOptions() {
+  EmbeddingOptions o = poseGraphSe2Options();
   o.leg_length_terms = true;
   o.measurement_variance_floor = true;
   o.initialise_from_headings = true;

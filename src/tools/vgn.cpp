@@ -157,11 +157,13 @@ int optimize(const std::string& in, const std::string& method, const std::string
   // Pose graphs get the extended objective (leg-length terms, measurement variance floor, heading-first
   // start) unless --objective paper; own view graphs the paper's form unless --objective extended.
   const bool extended = objective == "extended" || (objective == "auto" && !own_format);
-  vgn::EmbeddingOptions options = extended ? vgn::poseGraphEmbeddingOptions() : vgn::EmbeddingOptions{};
+  // Pose graphs: every method to the pose graphs' function tolerance (graph/embedding.h).
+  const vgn::EmbeddingOptions base = own_format ? vgn::EmbeddingOptions{} : vgn::poseGraphSe2Options();
+  vgn::EmbeddingOptions options = extended ? vgn::poseGraphEmbeddingOptions() : base;
   if (init == "headings") options.initialise_from_headings = true;
   if (init == "current") options.initialise_from_headings = false;
   // The SE(2) baseline starts from the file's guess unless --init headings.
-  vgn::EmbeddingOptions se2_options;
+  vgn::EmbeddingOptions se2_options = base;
   se2_options.initialise_from_headings = init == "headings";
   std::printf("%s: %d nodes, %zu pose relations, %zu triplets, %zu headings\n", in.c_str(), graph.nodeCount(),
               graph.poseRelations().size(), graph.triplets().size(), graph.headings().size());

@@ -252,6 +252,29 @@ TEST(TwoHopTriplets, BridgeInPlaceTurnsSoTheExtendedBatchReachesTheSe2Optimum) {
   }
 }
 
+TEST(PoseGraphTolerance, BothMethodsStopAtTheSameCriterionWithinAMillimetreOfTheTightOne) {
+  // poseGraphSe2Options / poseGraphEmbeddingOptions stop at |Δcost| ≤ 1e-9·cost, the default at 1e-12:
+  // the looser stop must be the same for the two methods (their time ratio is a target) and change
+  // neither solution by more than a millimetre.
+  EXPECT_EQ(poseGraphSe2Options().function_tolerance, poseGraphEmbeddingOptions().function_tolerance);
+  EXPECT_GT(poseGraphSe2Options().function_tolerance, EmbeddingOptions{}.function_tolerance);
+  for (std::uint64_t seed : {1u, 2u}) {
+    const PoseGraph2D pg = squareWithInPlaceTurns(seed);
+    ViewGraph se2_loose = viewGraphFromPoseGraph(pg), se2_tight = se2_loose;
+    ASSERT_TRUE(solveSe2Batch(&se2_loose, poseGraphSe2Options()).converged);
+    ASSERT_TRUE(solveSe2Batch(&se2_tight, EmbeddingOptions{}).converged);
+    EXPECT_LT(alignedRms(nodePoses(se2_loose), nodePoses(se2_tight)), 1e-3) << "seed " << seed;
+    EmbeddingOptions tight = poseGraphEmbeddingOptions();
+    tight.function_tolerance = EmbeddingOptions{}.function_tolerance;
+    ViewGraph loose_graph = viewGraphFromPoseGraph(pg, poseGraphImportOptions()), tight_graph = loose_graph;
+    const SolveReport loose = solveTripletBatch(&loose_graph, poseGraphEmbeddingOptions());
+    const SolveReport strict = solveTripletBatch(&tight_graph, tight);
+    EXPECT_TRUE(loose.converged) << loose.message;
+    EXPECT_LE(loose.iterations, strict.iterations) << "seed " << seed;
+    EXPECT_LT(alignedRms(nodePoses(loose_graph), nodePoses(tight_graph)), 1e-3) << "seed " << seed;
+  }
+}
+
 TEST(ToroFiles, ThePrintedChi2IsTwiceTheFinalCostOfTheSe2Solve) {
   // A TORO graph with anisotropic information (I11 I12 I22 I33 I13 I23) and a loop closure.
   const std::string text =

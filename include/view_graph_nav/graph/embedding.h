@@ -52,8 +52,14 @@ struct EmbeddingOptions {
   int threads = 1;
 };
 
-// The options for graphs imported from SE(2) pose graphs (vgn optimize on g2o/TORO files): the
-// paper's objective plus leg-length terms, the measurement variance floor and the heading-first start.
+// Graphs imported from SE(2) pose graphs (vgn optimize on g2o/TORO files, the pose-graph benchmarks)
+// are solved by every method to |Δcost| ≤ 1e-9·cost (Ceres' function tolerance) instead of the default
+// 1e-12. At 1e-12 the triplet batch's last four steps on intel change its cost by < 2e-8 of itself
+// and the SE(2) baseline's last one by 6e-11; stopping at 1e-9 moves the solutions by 0.25 mm RMS
+// (triplet batch) and 0.29 mm (SE(2)) on intel, 0.54 and 0.13 mm on manhattan.
+EmbeddingOptions poseGraphSe2Options();
+// The options for graphs imported from SE(2) pose graphs: poseGraphSe2Options() with the paper's
+// objective plus leg-length terms, the measurement variance floor and the heading-first start.
 EmbeddingOptions poseGraphEmbeddingOptions();
 
 struct SolveReport {
