@@ -21,8 +21,8 @@
 //    the loop's window (also with RelaxationOptions::window_wildfire_m = 1 cm) or to the batch;
 //    counters escalations, us_per_node (mean relaxation time per arriving node) and max_ms_per_node.
 //    Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after rigid alignment) and
-//    time_vs_se2 (batch methods: the median over 7 rounds of its time over the SE(2) solve's just before
-//    it; replays: their time over the median SE(2) time); with ground truth also rms_ratio_se2 (its RMS
+//    time_vs_se2 (batch methods: the median over 7 rounds of its time over that of an SE(2) solve run
+//    just before it; replays: their time over the median SE(2) time); with ground truth also rms_ratio_se2 (its RMS
 //    error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×. Every method solves to the pose graphs'
 //    tolerance (poseGraphSe2Options: |Δcost| ≤ 1e-9·cost).
 //    The data folder is the first argument left after the benchmark flags, else the environment
