@@ -151,6 +151,7 @@ class ExplorationTest(unittest.TestCase):
     def check_kill_while_paused(self):
         """The respawned mapper exports the same bytes as the dead one did just before the kill."""
         folder = os.path.dirname(self.graph_file)
+        os.makedirs(folder, exist_ok=True)  # save_graph refuses a missing folder (a clean machine has none)
         before_file, after_file = os.path.join(folder, "before_kill.yaml"), os.path.join(folder, "after_kill.yaml")
         saved = self.save_graph(path=before_file)
         self.assertTrue(saved.success, saved.message)
