@@ -344,6 +344,13 @@ double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& 
 
 // The SE(2) baseline's optimum and time on a file (computed once): the reference the triplet batch is
 // measured against — distance to its optimum, and time ratio (median of 5 solves, to steady the ratio).
+// Every pose-graph solve of this bench: the pose graphs' tolerance, up to 500 iterations.
+EmbeddingOptions benchOptions() {
+  EmbeddingOptions o = poseGraphSe2Options();
+  o.max_iterations = 500;
+  return o;
+}
+
 struct Se2Reference {
   std::vector<Pose2> poses;
   double time_s = 0.0;
@@ -356,9 +363,7 @@ const Se2Reference& se2Reference(const std::string& file, const ViewGraph& impor
   std::vector<double> times;
   for (int run = 0; run < 5; ++run) {
     ViewGraph g = imported;
-    EmbeddingOptions o = poseGraphSe2Options();
-    o.max_iterations = 500;
-    times.push_back(solveSe2Batch(&g, o).time_s);
+    times.push_back(solveSe2Batch(&g, benchOptions()).time_s);
     ref.poses = nodePoses(g);
   }
   std::sort(times.begin(), times.end());
@@ -372,8 +377,7 @@ const Se2Reference& se2Reference(const std::string& file, const ViewGraph& impor
 constexpr int kPairedRounds = 7;
 template <typename Solve>
 double pairedTimeRatio(const ViewGraph& imported, Solve solve) {
-  EmbeddingOptions se2_options = poseGraphSe2Options();
-  se2_options.max_iterations = 500;
+  const EmbeddingOptions se2_options = benchOptions();
   std::vector<double> ratios;
   for (int round = 0; round < kPairedRounds; ++round) {
     ViewGraph a = imported, b = imported;
@@ -401,8 +405,7 @@ void BM_PoseGraph(benchmark::State& state, const std::string& file, const std::s
                                method == Method::kRelaxationLoopBatch;
   const ViewGraph imported =
       viewGraphFromPoseGraph(pg, extended_import ? poseGraphImportOptions() : PoseGraphImportOptions{});
-  EmbeddingOptions options = poseGraphSe2Options();  // every method to the pose graphs' tolerance
-  options.max_iterations = 500;
+  const EmbeddingOptions options = benchOptions();
   for (auto _ : state) {
     ViewGraph g = imported;
     double solve_time = 0.0;
