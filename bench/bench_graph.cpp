@@ -22,9 +22,9 @@
 //    counters escalations, us_per_node (mean relaxation time per arriving node) and max_ms_per_node.
 //    Every method reports rms_vs_se2_m (RMS distance to the SE(2) optimum after rigid alignment) and
 //    time_vs_se2 (batch methods: the median over 7 rounds of its time over that of an SE(2) solve run
-//    just before it; replays: their time over the median SE(2) time); with ground truth also rms_ratio_se2 (its RMS
-//    error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×. Every method solves to the pose graphs'
-//    tolerance (poseGraphSe2Options: |Δcost| ≤ 1e-9·cost).
+//    just before it; replays: their time over the median SE(2) time); with ground truth also
+//    rms_ratio_se2 (its RMS error over SE(2)'s). Targets: ratio ≤ 1.25, time ≤ 3×. Every method solves
+//    to the pose graphs' tolerance (poseGraphSe2Options: |Δcost| ≤ 1e-9·cost).
 //    The data folder is the first argument left after the benchmark flags, else the environment
 //    variable VGN_POSEGRAPH_DIR, else /work/shared/data/posegraph; a missing file skips that
 //    benchmark with an error message.
@@ -342,8 +342,6 @@ double alignedRms(const std::vector<Pose2>& estimate, const std::vector<Pose2>& 
   return std::sqrt(sum / static_cast<double>(n));
 }
 
-// The SE(2) baseline's optimum and time on a file (computed once): the reference the triplet batch is
-// measured against — distance to its optimum, and time ratio (median of 5 solves, to steady the ratio).
 // Every pose-graph solve of this bench: the pose graphs' tolerance, up to 500 iterations.
 EmbeddingOptions benchOptions() {
   EmbeddingOptions o = poseGraphSe2Options();
@@ -351,6 +349,8 @@ EmbeddingOptions benchOptions() {
   return o;
 }
 
+// The SE(2) baseline's optimum and time on a file (computed once): the reference the methods are
+// measured against — distance to its optimum, and the replays' time ratio (median of 5 solves).
 struct Se2Reference {
   std::vector<Pose2> poses;
   double time_s = 0.0;
