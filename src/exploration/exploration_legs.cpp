@@ -51,6 +51,7 @@ bool ExplorationPlanner::linkLeg(NodeId to, double end_offset_rad, double end_of
     heading.delta_rad = relation.delta.theta;
     heading.variance_rad2 = c(2, 2);
     mapper_->addHeading(heading);
+    headings_.addMeasurement(heading.from, heading.to, heading.variance_rad2);
     if (previous_leg_ && previous_leg_->to == leg_start_) {
       OdometryLeg first, second;
       first.from = previous_leg_->from;
@@ -84,6 +85,7 @@ bool ExplorationPlanner::linkLeg(NodeId to, double end_offset_rad, double end_of
 void ExplorationPlanner::recordNode(const Snapshot& view) {
   const NodeId id = mapper_->addNode(view, last_odom_, odom_covariance_);
   node_heading_variance_[id] = anchor_heading_variance_ = robotHeadingVariance();  // the node's heading is the robot's
+  headings_.addFreeNode(id);
   linkLeg(id, 0.0, 0.0, false);
   optimizeIfDue();
   resetLegAt(id, 0.0, 0.0, false);

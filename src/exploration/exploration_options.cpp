@@ -72,6 +72,10 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "max_recalibration_turn", "an angle in [0, 180] degrees (0 = off)",
                   formatNumber(radToDeg(max_recalibration_turn_rad)));
   }
+  if (!(max_extension_heading_stddev_rad >= 0.0 && max_extension_heading_stddev_rad <= kPi)) {
+    throwExpected(kWhere, "max_extension_heading_stddev", "an angle in [0, 180] degrees (0 = off)",
+                  formatNumber(radToDeg(max_extension_heading_stddev_rad)));
+  }
   if (optimize_method != "se2" && optimize_method != "triplet-batch") {
     throwExpected(kWhere, "optimize_method", "se2 or triplet-batch", "'" + optimize_method + "'");
   }
@@ -122,6 +126,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));
+  o.max_extension_heading_stddev_rad = degToRad(
+      r.optionalDouble("max_extension_heading_stddev_deg", radToDeg(o.max_extension_heading_stddev_rad)));
   o.retry_failed_edges = r.optionalBool("retry_failed_edges", o.retry_failed_edges);
   o.focus_hops = r.optionalInt("focus_hops", o.focus_hops);
   o.p_close_loop = r.optionalDouble("p_close_loop", o.p_close_loop);

@@ -262,6 +262,12 @@ ExplorationRequest ExplorationPlanner::decideAtNode() {
     return stepAtTarget(n);
   }
   route_.clear();
+  if (chain_ || extendable(n)) {
+    if (auto anchor = anchorLoop(n)) {
+      chain_ = false;
+      return *anchor;
+    }
+  }
   if (chain_) {
     // Route learning: turn by β from the direction of the leg that recorded this node.
     chain_ = false;

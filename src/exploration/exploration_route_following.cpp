@@ -189,8 +189,10 @@ ExplorationRequest ExplorationPlanner::stepAtTarget(NodeId node) {
       }
       break;
     case ExplorationStep::kRefine:
+      if (auto anchor = anchorLoop(node)) return *anchor;
       return extendFrom(node, openAngle(node, false).bisector_rad, route_step_);
     case ExplorationStep::kExtend:
+      if (auto anchor = anchorLoop(node)) return *anchor;
       return extendFrom(node, openAngle(node, true).bisector_rad, route_step_);
     default:
       break;

@@ -175,6 +175,7 @@ bool ExplorationClient::run() {
     record.status.homing_trials = result->homing_trials;
     record.status.homing_successes = result->homing_successes;
     record.status.relocalizations = result->relocalizations;
+    record.status.anchor_loops = result->anchor_loops;
     record.status.refused_calls = result->refused_calls;
     // The explorer reads a cancel as `paused`; cancelled by the safety net, the run ended as the
     // in-process runner's does at its limit.

@@ -127,8 +127,12 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
   EXPECT_DOUBLE_EQ(bypass.bypass_step_m, 0.05);
   EXPECT_FALSE(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).retry_failed_edges);
   EXPECT_TRUE(parseExplorationOptions(YamlReader(YAML::Load("{retry_failed_edges: true}"), "test.yaml")).retry_failed_edges);
+  EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).max_extension_heading_stddev_rad, 0.0);
+  EXPECT_NEAR(parseExplorationOptions(YamlReader(YAML::Load("{max_extension_heading_stddev_deg: 3}"), "test.yaml"))
+                  .max_extension_heading_stddev_rad,
+              degToRad(3.0), 1e-12);
   for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}",
-                              "{max_failed_extensions: -1}"}) {
+                              "{max_failed_extensions: -1}", "{max_extension_heading_stddev_deg: -1}"}) {
     try {
       parseExplorationOptions(YamlReader(YAML::Load(refused), "test.yaml"));
       FAIL() << refused;
@@ -137,7 +141,8 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
       EXPECT_EQ(what.find('\n'), std::string::npos) << what;
       EXPECT_TRUE(what.find("recalibration") != std::string::npos || what.find("escape_turn") != std::string::npos ||
                   what.find("localize_choice") != std::string::npos ||
-                  what.find("max_failed_extensions") != std::string::npos)
+                  what.find("max_failed_extensions") != std::string::npos ||
+                  what.find("max_extension_heading_stddev") != std::string::npos)
           << what;
     }
   }
@@ -558,6 +563,80 @@ TEST_F(Planner, ResetRecalibrationIsThePapers) {
   closeLoopToTheStartNode(&p, graph_mapper, &t, 0.1);
   p.onHomeFinished(t, {true, 0.1, ""}, view(0));
   EXPECT_NEAR(wrapAngle(p.mapPose().theta - graph_mapper.graph().node(0).pose.theta), 0.1, 1e-9);
+}
+
+// Records node 1 (a leg of d_max from node 0) and node 2 (the β-turned leg from node 1); returns the
+// request at node 2.
+ExplorationRequest chainOfTwo(ExplorationPlanner* p, double* t, Pose2* pose) {
+  *pose = recordNodeOne(p, t, p->options());
+  ExplorationRequest r = p->next(*t, view(1));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+  *pose = turnInPlace(p, t, *pose, r.move.turn_rad);
+  *pose = driveStraight(p, t, *pose, p->options().max_node_distance_m);
+  p->onMoveFinished(*t, MoveResult::kReached, view(2));
+  return p->next(*t, view(2));
+}
+
+TEST_F(Planner, ANodeWhoseHeadingIsTooUncertainIsAnchoredByALoopBeforeItIsExtended) {
+  ExplorationOptions o = testOptions();
+  o.max_extension_heading_stddev_rad = degToRad(1e-3);  // every recorded node is above it
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  const Pose2 pose = recordNodeOne(&p, &t, o);
+  const ExplorationRequest r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << r.description;
+  EXPECT_EQ(r.node, 0) << "node 0, 0.3 m away, is the map's frame";
+  EXPECT_EQ(r.step, ExplorationStep::kCloseLoop);
+  EXPECT_EQ(p.status().anchor_loops, 1);
+  faceAtNode(&p, graph_mapper, t, pose, 0, 0.0);
+  p.onHomeFinished(t, {true, 0.0, ""}, view(0));
+  EXPECT_EQ(graph_mapper.graph().headings().size(), 2u) << "the loop measured node 1's heading again";
+  // At node 0 (exact) the robot extends.
+  const ExplorationRequest at0 = p.next(t, view(0));
+  EXPECT_EQ(at0.type, ExplorationRequest::Type::kMove) << at0.description;
+  EXPECT_EQ(at0.step, ExplorationStep::kExtend);
+  EXPECT_EQ(p.status().anchor_loops, 1);
+}
+
+TEST_F(Planner, AnchoringPrefersTheNearestNodeWithinTheBoundToTheBestKnownOne) {
+  ExplorationOptions o = testOptions();
+  o.loop_distance_m = 0.5;  // node 0 is 0.44 m from node 2, node 1 0.30 m
+  double t = 0.0;
+  Pose2 pose;
+  {
+    // Off (the paper): route learning goes on from node 2.
+    GraphMapper free_mapper;
+    InProcessMapper m{&free_mapper};
+    ExplorationPlanner off(o, &m, 1);
+    const ExplorationRequest r = chainOfTwo(&off, &t, &pose);
+    EXPECT_EQ(r.type, ExplorationRequest::Type::kMove);
+    EXPECT_EQ(off.status().anchor_loops, 0);
+    ASSERT_EQ(free_mapper.graph().headings().size(), 2u);
+    // The bound between node 1's heading sd (one leg) and node 2's (two legs, the second with the turn).
+    const double v1 = free_mapper.graph().headings()[0].variance_rad2;
+    const double v2 = v1 + free_mapper.graph().headings()[1].variance_rad2;
+    ASSERT_LT(v1, 0.25 * v2) << "the test needs node 1 to know its heading twice as well as node 2";
+    o.max_extension_heading_stddev_rad = std::sqrt(0.5 * (v1 + v2));
+  }
+  ExplorationPlanner p(o, &mapper, 1);
+  t = 0.0;
+  const ExplorationRequest r = chainOfTwo(&p, &t, &pose);
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << "node 1 was extended, node 2 is anchored first";
+  EXPECT_EQ(r.node, 1) << "within the bound and nearer than node 0 (exact): " << r.description;
+  EXPECT_EQ(p.status().anchor_loops, 1);
+}
+
+TEST_F(Planner, WithoutANodeKnownTwiceAsWellInReachTheUncertainNodeIsExtendedAnyway) {
+  ExplorationOptions o = testOptions();
+  o.max_extension_heading_stddev_rad = degToRad(1e-3);
+  o.loop_distance_m = 0.2;  // node 0 is 0.3 m from node 1
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  recordNodeOne(&p, &t, o);
+  const ExplorationRequest r = p.next(t, view(1));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+  EXPECT_EQ(r.step, ExplorationStep::kExtend);
+  EXPECT_EQ(p.status().anchor_loops, 0);
 }
 
 // A homing "success" whose recalibration would turn the robot by 150°: a look-alike or a broken node

@@ -35,5 +35,68 @@ TEST(FuseHeading, RefusesNonFiniteAnglesAndBadVariances) {
   EXPECT_THROW(fuseHeading(0.0, 0.01, 0.0, NAN), InvalidArgument);
 }
 
+// Variances of a chain and of loops are sums and parallel sums (effective resistances to the anchor);
+// the weak prior of π² per free node changes them by less than v/π² relative.
+TEST(HeadingNetwork, AChainAddsTheVariancesOfItsLegs) {
+  const double v = 1e-3;
+  HeadingNetwork n;
+  for (NodeId id = 1; id <= 3; ++id) {
+    n.addFreeNode(id);
+    n.addMeasurement(id - 1, id, v);
+  }
+  EXPECT_DOUBLE_EQ(n.variance(0), 0.0) << "node 0 is an anchor";
+  EXPECT_NEAR(n.variance(1), v, 1e-3 * v);
+  EXPECT_NEAR(n.variance(2), 2 * v, 2e-3 * v);
+  EXPECT_NEAR(n.variance(3), 3 * v, 3e-3 * v);
+}
+
+TEST(HeadingNetwork, ALoopToTheAnchorMeasuresTheChainAgain) {
+  const double v = 1e-3;
+  HeadingNetwork n;
+  for (NodeId id = 1; id <= 3; ++id) {
+    n.addFreeNode(id);
+    n.addMeasurement(id - 1, id, v);
+  }
+  const double before = n.variance(3);
+  n.addMeasurement(3, 0, v);  // the loop: the factorisation must be renewed
+  EXPECT_LT(n.variance(3), 0.5 * before);
+  // 0-1 (v) in parallel with 0-3-2-1 (3v): 3v/4; node 2: 2v in parallel with 2v.
+  EXPECT_NEAR(n.variance(1), 0.75 * v, 1e-3 * v);
+  EXPECT_NEAR(n.variance(2), v, 1e-3 * v);
+  EXPECT_NEAR(n.variance(3), 0.75 * v, 1e-3 * v);
+  // Two measurements of one pair weigh as one with half the variance.
+  HeadingNetwork twice;
+  twice.addFreeNode(5);
+  twice.addMeasurement(4, 5, v);
+  twice.addMeasurement(5, 4, v);
+  EXPECT_NEAR(twice.variance(5), 0.5 * v, 1e-3 * v);
+}
+
+TEST(HeadingNetwork, ANodeNoMeasurementAnchorsIsAsUncertainAsTheCircle) {
+  HeadingNetwork n;
+  n.addFreeNode(7);
+  n.addFreeNode(8);
+  n.addMeasurement(7, 8, 1e-3);
+  EXPECT_NEAR(n.variance(7), 0.5 * kPi * kPi, 0.01);  // two priors of π², tied together
+  n.addFreeNode(7);                                   // again: no change
+  EXPECT_NEAR(n.variance(7), 0.5 * kPi * kPi, 0.01);
+  EXPECT_TRUE(n.isFree(8));
+  EXPECT_FALSE(n.isFree(9));
+  EXPECT_EQ(n.measurementCount(), 1);
+}
+
+TEST(HeadingNetwork, RefusesBadMeasurementsAndIds) {
+  HeadingNetwork n;
+  n.addFreeNode(1);
+  EXPECT_THROW(n.addMeasurement(1, 1, 1e-3), InvalidArgument);
+  EXPECT_THROW(n.addMeasurement(-1, 1, 1e-3), InvalidArgument);
+  EXPECT_THROW(n.addMeasurement(0, 1, 0.0), InvalidArgument);
+  EXPECT_THROW(n.addMeasurement(0, 1, NAN), InvalidArgument);
+  EXPECT_THROW(n.addFreeNode(-2), InvalidArgument);
+  EXPECT_THROW(n.variance(-1), InvalidArgument);
+  EXPECT_EQ(n.measurementCount(), 0) << "refused measurements leave the network unchanged";
+  EXPECT_NEAR(n.variance(1), kPi * kPi, 1e-9);
+}
+
 }  // namespace
 }  // namespace vgn

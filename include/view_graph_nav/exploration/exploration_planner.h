@@ -51,6 +51,7 @@
 #include "view_graph_nav/core/geometry.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/core/yaml_params.h"
+#include "view_graph_nav/exploration/heading_fusion.h"
 #include "view_graph_nav/exploration/mapper_client.h"
 #include "view_graph_nav/exploration/open_angle.h"
 #include "view_graph_nav/graph/view_graph.h"
@@ -136,6 +137,14 @@ struct ExplorationOptions {
   // the node's heading is broken — and handled as a failed trial: no link, no recalibration (an
   // extension of the paper; the odometry alone drifts a few degrees per leg). 0 = off.
   double max_recalibration_turn_rad = degToRad(90.0);
+  // Extends the paper (0 = off): before the planner extends a node (route learning's next leg, or an
+  // extension step) whose heading standard deviation in the heading network exceeds this
+  // (heading_fusion.h: the marginal of eq. 18 over the planner's heading measurements), it first homes
+  // from it to a node within loop_distance_m whose heading is known at least twice as well — the nearest
+  // one below this bound, else the best — so that the loop measures the chain's drift before the chain
+  // grows. Each pair is tried once; exploration goes on from the loop's end (the anchored node stays
+  // extendable for a later step).
+  double max_extension_heading_stddev_rad = 0.0;
   PathIntegratorOptions relative_integrator;  // the odometry node's motion model
   // Budgets (0 = none).
   int max_nodes = 0;
@@ -189,6 +198,7 @@ struct ExplorationStatus {
   int relocalizations = 0;
   int refused_calls = 0;  // mapper calls refused or unanswered (logged by the caller)
   int implausible_recalibrations = 0;  // homing successes refused by max_recalibration_turn
+  int anchor_loops = 0;  // loops homed for max_extension_heading_stddev before an extension
   NodeId current_node = -1;  // where the robot stands, −1 while between nodes
   NodeId target_node = -1;
   ExplorationStep step = ExplorationStep::kNone;
@@ -272,6 +282,9 @@ class ExplorationPlanner {
   ExplorationRequest routeHop();
   ExplorationRequest stepAtTarget(NodeId node);
   ExplorationRequest drawStep();
+  // The loop of max_extension_heading_stddev before `node` is extended; none when the node's heading is
+  // known well enough or no node qualifies (heading_fusion.cpp).
+  std::optional<ExplorationRequest> anchorLoop(NodeId node);
 
   void recordNode(const Snapshot& view);
   void arriveAt(NodeId node, double heading_offset_rad);
@@ -331,6 +344,8 @@ class ExplorationPlanner {
   // the path integrator's heading variance since is added), and each node's when it was recorded.
   double anchor_heading_variance_ = 0.0;
   std::map<NodeId, double> node_heading_variance_;
+  HeadingNetwork headings_;  // the nodes the planner recorded and its heading measurements
+  std::set<std::pair<NodeId, NodeId>> anchor_pairs_;  // pairs anchorLoop has tried
 
   // Where the leg started: the node and the robot's heading offset υ there (with its variance).
   NodeId leg_start_ = -1;

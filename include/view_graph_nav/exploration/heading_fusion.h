@@ -13,7 +13,19 @@
 // last stood at, whose variance it inherited, plus the path integrator's heading variance since). When
 // the anchor is the target node itself, the two errors are the same error and the measurement replaces
 // the prior (the paper's reset).
+//
+// The heading network (HeadingNetwork below) tells how well the headings of the map's nodes are known
+// from the heading measurements the planner has made (eq. 18 is a linear least-squares problem in the
+// headings): route learning extends a chain of nodes whose headings each inherit one more leg's drift
+// until a loop to an older node measures it, and the planner closes such a loop before it extends a
+// node whose heading is too uncertain (ExplorationOptions::max_extension_heading_stddev_rad).
 #pragma once
+
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "view_graph_nav/graph/view_graph.h"
 
 namespace vgn {
 
@@ -29,5 +41,44 @@ struct FusedHeading {
 // measurement. Throws InvalidArgument on a non-finite angle or a negative or non-finite variance.
 FusedHeading fuseHeading(double prior_rad, double prior_variance_rad2, double measured_rad,
                          double measured_variance_rad2);
+
+// The information matrix of eq. 18 over the nodes the planner recorded ("free" nodes): every heading
+// measurement Δω_ab with variance σ² adds (e_a − e_b)(e_a − e_b)ᵀ / σ², and every free node a weak prior
+// of variance π² (a heading known to be somewhere on the circle), so that a node no measurement links
+// to an anchor has a variance near π² instead of a singular matrix. Nodes not added as free are anchors
+// with an exact heading: the start node (the map's frame) and the nodes of a graph the planner did not
+// record (the convention of the fused recalibration). variance(n) is the marginal variance of node n's
+// heading in the least-squares estimate, (A⁻¹)_nn — the effective resistance between n and the anchors
+// in the network whose conductances are the measurements' inverse variances. Sparse Cholesky
+// (Eigen's SimplicialLDLT), factorised again only after the network changed.
+class HeadingNetwork {
+ public:
+  HeadingNetwork();
+  ~HeadingNetwork();
+  HeadingNetwork(HeadingNetwork&&) noexcept;
+  HeadingNetwork& operator=(HeadingNetwork&&) noexcept;
+
+  // A node whose heading is estimated (not an anchor); adding it again is a no-op.
+  void addFreeNode(NodeId node);
+  bool isFree(NodeId node) const { return index_.count(node) != 0; }
+  // Throws InvalidArgument on a = b, a negative id, or a variance that is not finite and > 0.
+  void addMeasurement(NodeId a, NodeId b, double variance_rad2);
+  // 0 for an anchor; throws InvalidArgument on a negative id.
+  double variance(NodeId node);
+  int measurementCount() const { return static_cast<int>(measurements_.size()); }
+
+ private:
+  struct Measurement {
+    NodeId a;
+    NodeId b;
+    double weight;
+  };
+  struct Factor;
+  void factorise();
+
+  std::map<NodeId, int> index_;  // free node → row
+  std::vector<Measurement> measurements_;
+  std::unique_ptr<Factor> factor_;  // null until factorised, reset when the network changes
+};
 
 }  // namespace vgn
