@@ -35,15 +35,21 @@ TEST(FuseHeading, RefusesNonFiniteAnglesAndBadVariances) {
   EXPECT_THROW(fuseHeading(0.0, 0.01, 0.0, NAN), InvalidArgument);
 }
 
+// Nodes 1..count, each measured from the one before with variance v; node 0 is the anchor.
+HeadingNetwork chainFromTheAnchor(int count, double v) {
+  HeadingNetwork n;
+  for (NodeId id = 1; id <= count; ++id) {
+    n.addFreeNode(id);
+    n.addMeasurement(id - 1, id, v);
+  }
+  return n;
+}
+
 // Variances of a chain and of loops are sums and parallel sums (effective resistances to the anchor);
 // the weak prior of π² per free node changes them by less than v/π² relative.
 TEST(HeadingNetwork, AChainAddsTheVariancesOfItsLegs) {
   const double v = 1e-3;
-  HeadingNetwork n;
-  for (NodeId id = 1; id <= 3; ++id) {
-    n.addFreeNode(id);
-    n.addMeasurement(id - 1, id, v);
-  }
+  HeadingNetwork n = chainFromTheAnchor(3, v);
   EXPECT_DOUBLE_EQ(n.variance(0), 0.0) << "node 0 is an anchor";
   EXPECT_NEAR(n.variance(1), v, 1e-3 * v);
   EXPECT_NEAR(n.variance(2), 2 * v, 2e-3 * v);
@@ -52,11 +58,7 @@ TEST(HeadingNetwork, AChainAddsTheVariancesOfItsLegs) {
 
 TEST(HeadingNetwork, ALoopToTheAnchorMeasuresTheChainAgain) {
   const double v = 1e-3;
-  HeadingNetwork n;
-  for (NodeId id = 1; id <= 3; ++id) {
-    n.addFreeNode(id);
-    n.addMeasurement(id - 1, id, v);
-  }
+  HeadingNetwork n = chainFromTheAnchor(3, v);
   const double before = n.variance(3);
   n.addMeasurement(3, 0, v);  // the loop: the factorisation must be renewed
   EXPECT_LT(n.variance(3), 0.5 * before);
