@@ -133,7 +133,7 @@ std::optional<ExplorationRequest> ExplorationPlanner::anchorLoop(NodeId node) {
   // halves the standard deviation.
   const double useful = 0.25 * own;
   NodeId nearest = -1, best = -1;
-  double nearest_m = options_.loop_distance_m, best_variance = useful;
+  double nearest_m = options_.loop_distance_m, nearest_variance = 0.0, best_variance = useful;
   for (const ViewNode& w : g.nodes()) {
     const double d = (w.pose.position() - here).norm();
     if (w.id == node || d > options_.loop_distance_m) continue;
@@ -148,17 +148,19 @@ std::optional<ExplorationRequest> ExplorationPlanner::anchorLoop(NodeId node) {
     if (v <= std::min(useful, limit * limit) && d <= nearest_m) {
       nearest_m = d;
       nearest = w.id;
+      nearest_variance = v;
     }
   }
   const NodeId target = nearest >= 0 ? nearest : best;
   if (target < 0) return std::nullopt;
+  const double target_variance = target == nearest ? nearest_variance : best_variance;
   anchor_pairs_.insert({std::min(node, target), std::max(node, target)});
   ++status_.anchor_loops;
   route_.clear();
   return homeTo(target, ExplorationStep::kCloseLoop,
                 "anchor: " + planner_detail::nodeName(node) + " -> " + planner_detail::nodeName(target) +
                     " (heading sd " + formatNumber(std::round(10.0 * radToDeg(std::sqrt(own))) / 10.0) + " deg, " +
-                    formatNumber(std::round(10.0 * radToDeg(std::sqrt(headings_.variance(target)))) / 10.0) +
+                    formatNumber(std::round(10.0 * radToDeg(std::sqrt(target_variance))) / 10.0) +
                     " there)");
 }
 
