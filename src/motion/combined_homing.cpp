@@ -80,6 +80,10 @@ void CombinedHomingOptions::validate() const {
                   "at least success_iterations (" + std::to_string(success_iterations) + ")",
                   std::to_string(max_iterations));
   }
+  if (!std::isfinite(reversal_step_factor) || reversal_step_factor <= 0.0 || reversal_step_factor > 1.0) {
+    throwExpected(kWhere, "reversal_step_factor", "a number in (0, 1]", formatNumber(reversal_step_factor));
+  }
+  requireNonNegative(kWhere, "converged_step_m", converged_step_m);
   requireAtLeast(kWhere, "max_avoidance_episodes", max_avoidance_episodes, 1);
   requireNonNegative(kWhere, "settle_s", settle_s);
   requirePositive(kWhere, "snapshot_timeout_s", snapshot_timeout_s);
@@ -128,6 +132,7 @@ void CombinedHoming::start(double t_s, const Pose2& odom_pose, const Snapshot& h
   relative_.reset();
   last_odom_ = odom_pose;
   has_used_snapshot_ = false;
+  has_last_step_ = false;
   resume_metric_ = false;
   status_ = HomingStatus{};
   status_.state = HomingState::kRunning;
@@ -158,6 +163,7 @@ void CombinedHoming::enterStopping(double t_s) {
 
 void CombinedHoming::startAvoidance(double t_s, const IrReadings& ir) {
   move_.cancel();
+  has_last_step_ = false;  // the robot is elsewhere afterwards: no reversal to compare with
   avoidance_.begin(t_s, ir);
   status_.avoidance_episodes = avoidance_.episodes();
   status_.phase = HomingPhase::kAvoiding;
@@ -186,8 +192,9 @@ void CombinedHoming::succeed(double t_s, const Snapshot& current) {
   status_.has_heading_offset = true;
   char buffer[160];
   std::snprintf(buffer, sizeof(buffer),
-                "home reached after %d iterations (similarity %.3f, heading offset %.1f deg)",
-                status_.iterations, status_.last_similarity, radToDeg(status_.heading_offset_rad));
+                "home reached after %d iterations%s (similarity %.3f, heading offset %.1f deg)",
+                status_.iterations, status_.converged ? ", the damped steps converged" : "",
+                status_.last_similarity, radToDeg(status_.heading_offset_rad));
   status_.message = buffer;
 }
 
@@ -323,8 +330,21 @@ VelocityCommand CombinedHoming::processSnapshot(double t_s, const Pose2& odom_po
   }
   PolarMotion step;
   step.turn_rad = estimate.home_direction_rad;
-  step.distance_m = std::min(options_.max_step_m,
+  const double direction = wrapAngle(odom_pose.theta + step.turn_rad);
+  if (has_last_step_ && std::cos(direction - last_step_direction_) < 0.0) {
+    ++status_.reversals;
+    status_.step_scale *= options_.reversal_step_factor;
+  }
+  step.distance_m = status_.step_scale *
+                    std::min(options_.max_step_m,
                              options_.step_gain * estimate.distance_ratio * options_.landmark_distance_m);
+  if (status_.reversals > 0 && step.distance_m < options_.converged_step_m) {
+    status_.converged = true;
+    succeed(t_s, snapshot.snapshot);
+    return {};
+  }
+  has_last_step_ = true;
+  last_step_direction_ = direction;
   move_.start(t_s, odom_pose, step);
   status_.phase = HomingPhase::kVisualStep;
   VelocityCommand command = move_.update(t_s, odom_pose, ir);
@@ -346,6 +366,8 @@ void parseCombinedHomingOptions(const YamlReader& c, CombinedHomingOptions* opti
   h.step_gain = c.positiveDouble("step_gain", h.step_gain);
   h.max_step_m = c.positiveDouble("max_step_m", h.max_step_m);
   h.success_distance_ratio = c.unitDouble("success_distance_ratio", h.success_distance_ratio);
+  h.reversal_step_factor = c.unitDouble("reversal_step_factor", h.reversal_step_factor);
+  h.converged_step_m = c.nonNegativeDouble("converged_step_m", h.converged_step_m);
   h.success_iterations = c.positiveInt("success_iterations", h.success_iterations);
   h.max_iterations = c.positiveInt("max_iterations", h.max_iterations);
   h.max_avoidance_episodes = c.positiveInt("max_avoidance_episodes", h.max_avoidance_episodes);

@@ -130,6 +130,14 @@ TEST(CombinedHomingOptions, ValidateNamesTheField) {
   o.max_avoidance_episodes = 0;
   expectRefused(o, "max_avoidance_episodes");
   o = {};
+  o.reversal_step_factor = 0.0;
+  expectRefused(o, "reversal_step_factor");
+  o.reversal_step_factor = 1.5;
+  expectRefused(o, "reversal_step_factor");
+  o = {};
+  o.converged_step_m = -0.001;
+  expectRefused(o, "converged_step_m");
+  o = {};
   o.snapshot_timeout_s = 0.0;
   expectRefused(o, "snapshot_timeout_s");
   o = {};
@@ -291,6 +299,84 @@ TEST(CombinedHoming, FailsAfterTooManyIterations) {
   EXPECT_NE(s.message.find("5 iterations"), std::string::npos);
   // Bounded time: 5 iterations of at most (settle + snapshot wait + turn + 5 cm drive) each.
   EXPECT_LT(s.finished_s, 5 * (0.2 + 0.1 + 0.7 / 0.15 + 0.05 / 0.008) + 1.0);
+}
+
+// A home vector field whose sink the fixed steps overshoot: the direction always points at `sink`
+// (odometry frame) but ρ* stays 0.4, as warping reports it next to an obstacle (the too_many_iterations
+// trials of exploration: 2 cm from the node, β = 180° on every step).
+class SinkHoming : public SnapshotHoming {
+ public:
+  SinkHoming(const Pose2* pose, Eigen::Vector2d sink) : pose_(pose), sink_(std::move(sink)) {}
+  HomingEstimate estimate(const Snapshot&, const Snapshot&) const override {
+    const Eigen::Vector2d d = sink_ - pose_->position();
+    return ::vgn::estimate(0.4, wrapAngle(std::atan2(d.y(), d.x()) - pose_->theta));
+  }
+  std::string name() const override { return "sink"; }
+
+ private:
+  const Pose2* pose_;
+  Eigen::Vector2d sink_;
+};
+
+// Runs a trial against SinkHoming with an ideal unicycle; returns the final pose.
+Pose2 homeToSink(const CombinedHomingOptions& o, const Eigen::Vector2d& sink, HomingStatus* status) {
+  Pose2 pose;
+  CombinedHoming c(kLayout, std::make_shared<SinkHoming>(&pose, sink), o, 1);
+  c.start(0.0, pose, pattern());
+  const IrReadings ir(8, 0);
+  for (int tick = 0; c.running() && tick < 100000; ++tick) {
+    const StampedSnapshot s{tick * kDt, pattern()};
+    const VelocityCommand v = c.update(tick * kDt, pose, ir, &s);
+    pose = integrateArc(pose, {v.v_m_per_s * kDt, v.omega_rad_per_s * kDt});
+  }
+  *status = c.status();
+  return pose;
+}
+
+TEST(CombinedHoming, DampedStepsStopWhereTheHomeVectorsMeet) {
+  const Eigen::Vector2d sink(0.12, 0.03);
+  CombinedHomingOptions undamped;
+  HomingStatus s;
+  homeToSink(undamped, sink, &s);
+  // Undamped (the paper's controller), 5 cm steps straddle the sink until the iterations run out.
+  EXPECT_EQ(s.state, HomingState::kFailed);
+  EXPECT_EQ(s.reason, HomingFailure::kTooManyIterations);
+  EXPECT_GT(s.reversals, 30) << "turned back on nearly every step";
+  EXPECT_DOUBLE_EQ(s.step_scale, 1.0);
+
+  CombinedHomingOptions damped;
+  damped.reversal_step_factor = 0.5;
+  damped.converged_step_m = 0.005;
+  const Pose2 end = homeToSink(damped, sink, &s);
+  ASSERT_EQ(s.state, HomingState::kSucceeded) << s.message;
+  EXPECT_TRUE(s.converged);
+  EXPECT_TRUE(s.has_heading_offset);
+  EXPECT_NE(s.message.find("converged"), std::string::npos) << s.message;
+  // 5 → 2.5 → 1.25 → 0.63 → 0.31 cm: after four reversals the step is below 5 mm.
+  EXPECT_EQ(s.reversals, 4);
+  EXPECT_DOUBLE_EQ(s.step_scale, std::pow(0.5, s.reversals));
+  EXPECT_LT(s.iterations, 12);
+  EXPECT_LT((end.position() - sink).norm(), 0.01);
+
+  // Damped without the convergence test: it still ends near the sink, but by the iteration limit.
+  damped.converged_step_m = 0.0;
+  const Pose2 late = homeToSink(damped, sink, &s);
+  EXPECT_EQ(s.reason, HomingFailure::kTooManyIterations);
+  EXPECT_LT((late.position() - sink).norm(), 0.01);
+}
+
+TEST(CombinedHoming, DampingDoesNotShortenStepsThatKeepTheirDirection) {
+  // The sink straight ahead, 30 cm: no reversal until it is passed, so the first steps are the full 5 cm.
+  CombinedHomingOptions damped;
+  damped.reversal_step_factor = 0.5;
+  damped.converged_step_m = 0.005;
+  damped.max_iterations = 5;
+  HomingStatus s;
+  const Pose2 end = homeToSink(damped, {0.3, 0.0}, &s);
+  EXPECT_EQ(s.reason, HomingFailure::kTooManyIterations);
+  EXPECT_EQ(s.reversals, 0);
+  // Four 5 cm steps (the fifth estimate ends the trial before driving; each drive stops a little short).
+  EXPECT_NEAR(end.x, 0.20, 0.01);
 }
 
 TEST(CombinedHoming, FailsAfterRepeatedAvoidance) {

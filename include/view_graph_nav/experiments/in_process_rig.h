@@ -135,7 +135,12 @@ bool executeRequests(InProcessRig& rig, Planner& planner, long max_steps, const 
         planner.onMoveFinished(t, move_result, view);
       }
       if (pending == Pending::kHome) {
-        if (hooks.event) hooks.event(t, "home_result", request, home_result.success ? "success" : home_result.reason);
+        if (hooks.event) {
+          hooks.event(t, "home_result", request,
+                      !home_result.success ? home_result.reason
+                      : rig.homing.status().converged ? "success (converged)"
+                                                      : "success");
+        }
         planner.onHomeFinished(t, home_result, view);
       }
       if (hooks.after_decision) hooks.after_decision();

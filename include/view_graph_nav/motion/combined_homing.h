@@ -8,7 +8,12 @@
 // β = α + π − ψ and drive min(max_step, k·ρ*·R) (the polar motion primitive p = (β, d), eq. 1);
 // repeat. Success: ρ* = 0 (at most success_distance_ratio) on success_iterations consecutive
 // iterations — the paper's p ≈ (ρ, 0) that ends a trial in the region of uncertainty (eq. 6); a
-// zero-ρ* iteration does not move, it only takes another fresh snapshot. At success the heading
+// zero-ρ* iteration does not move, it only takes another fresh snapshot. Optionally (proposal, measured
+// in exploration) the steps are damped: a home direction that reverses the previous step's shortens
+// the steps (reversal_step_factor), and once they are shorter than converged_step_m the robot stands
+// where the home vectors meet, which also ends the trial with success. Without it, a home vector field
+// whose sink the fixed steps overshoot keeps the robot turning back and forth on the spot until
+// max_iterations. At success the heading
 // offset υ (eq. 15) of the current view against the home snapshot is computed. Failure: more than
 // max_iterations estimates, max_avoidance_episodes avoidance episodes (the last one is completed
 // first, so the robot is left facing open space), no fresh snapshot in time, or an unusable
@@ -65,6 +70,13 @@ struct CombinedHomingOptions {
   double success_distance_ratio = 0.0;  // ρ* at or below this counts as "zero"
   int success_iterations = 2;           // consecutive zero-ρ* iterations for success
   int max_iterations = 40;              // estimates; one more is a failure
+  // Damped visual steps: a home direction more than 90° from the previous visual step's (odometry
+  // frame) means the robot stepped over the point the home vectors lead to; each such reversal
+  // multiplies the step length by this factor for the rest of the trial (1: undamped).
+  double reversal_step_factor = 1.0;
+  // Once the damped step would be shorter than this, the robot stands where the home vectors meet and
+  // the trial ends there as a success (0: never; only reached after a reversal).
+  double converged_step_m = 0.0;
   int max_avoidance_episodes = 3;
   double settle_s = 0.2;                 // after the stop, before a snapshot counts as taken "after stopping"
   double snapshot_timeout_s = 2.0;       // waiting longer than this for a fresh snapshot fails the trial
@@ -127,6 +139,9 @@ struct HomingStatus {
   HomingPhase phase = HomingPhase::kIdle;
   int iterations = 0;         // warping estimates so far
   int zero_ratio_streak = 0;  // consecutive estimates with ρ* = 0
+  int reversals = 0;          // visual steps opposite to the previous one (reversal_step_factor)
+  double step_scale = 1.0;    // reversal_step_factor^reversals
+  bool converged = false;     // succeeded by converged_step_m, not by ρ* = 0
   int avoidance_episodes = 0;
   bool has_estimate = false;
   HomingEstimate last_estimate;  // of the latest iteration
@@ -217,6 +232,8 @@ class CombinedHoming {
   double awaiting_since_s_ = 0.0;
   double last_used_stamp_s_ = 0.0;
   bool has_used_snapshot_ = false;
+  bool has_last_step_ = false;        // a visual step since start or the last avoidance episode
+  double last_step_direction_ = 0.0;  // its direction in the odometry frame
 };
 
 }  // namespace vgn
