@@ -72,6 +72,7 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "max_recalibration_turn", "an angle in [0, 180] degrees (0 = off)",
                   formatNumber(radToDeg(max_recalibration_turn_rad)));
   }
+  requireNonNegative(kWhere, "recalibration_gate_sigma", recalibration_gate_sigma);
   if (!(max_extension_heading_stddev_rad >= 0.0 && max_extension_heading_stddev_rad <= kPi)) {
     throwExpected(kWhere, "max_extension_heading_stddev", "an angle in [0, 180] degrees (0 = off)",
                   formatNumber(radToDeg(max_extension_heading_stddev_rad)));
@@ -126,6 +127,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));
+  o.recalibration_gate_sigma = r.optionalDouble("recalibration_gate_sigma", o.recalibration_gate_sigma);
   o.max_extension_heading_stddev_rad = degToRad(
       r.optionalDouble("max_extension_heading_stddev_deg", radToDeg(o.max_extension_heading_stddev_rad)));
   o.retry_failed_edges = r.optionalBool("retry_failed_edges", o.retry_failed_edges);

@@ -490,13 +490,16 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   if (!result.success) recognised_leg_ = false;
   try {
     bool implausible = false;
-    if (result.success && mapper_->graph().hasNode(target) && options_.max_recalibration_turn_rad > 0.0) {
+    if (result.success && mapper_->graph().hasNode(target)) {
       const double turn = wrapAngle(mapper_->graph().node(target).pose.theta + result.heading_offset_rad - mapPose().theta);
-      implausible = std::abs(turn) > options_.max_recalibration_turn_rad;
+      const double gate = options_.recalibration_gate_sigma * std::sqrt(recalibrationTurnVariance(target));
+      const bool too_far = options_.max_recalibration_turn_rad > 0.0 && std::abs(turn) > options_.max_recalibration_turn_rad;
+      implausible = too_far || (gate > 0.0 && std::abs(turn) > gate);
       if (implausible) {
         ++status_.implausible_recalibrations;
         status_.last_error = "homing trial to " + nodeName(target) + " refused: its recalibration would turn the "
-                             "heading by " + formatNumber(std::round(radToDeg(turn))) + " deg";
+                             "heading by " + formatNumber(std::round(radToDeg(turn))) + " deg" +
+                             (too_far ? "" : " (gate " + formatNumber(std::round(radToDeg(gate))) + " deg)");
       }
     }
     if (result.success && mapper_->graph().hasNode(target) && !implausible) {

@@ -105,6 +105,12 @@ double ExplorationPlanner::robotHeadingVariance() const {
   return anchor_heading_variance_ + relative_.covariance()(2, 2);
 }
 
+double ExplorationPlanner::recalibrationTurnVariance(NodeId node) const {
+  const auto known = node_heading_variance_.find(node);
+  const double node_variance = known == node_heading_variance_.end() ? 0.0 : known->second;
+  return robotHeadingVariance() + node_variance + options_.heading_offset_variance_rad2;
+}
+
 double ExplorationPlanner::recalibrationOffset(NodeId node, double heading_offset_rad) {
   const auto known = node_heading_variance_.find(node);
   // A node the planner did not record (a loaded graph) counts as exact: the paper's reset.

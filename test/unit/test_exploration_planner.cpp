@@ -131,8 +131,13 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
   EXPECT_NEAR(parseExplorationOptions(YamlReader(YAML::Load("{max_extension_heading_stddev_deg: 3}"), "test.yaml"))
                   .max_extension_heading_stddev_rad,
               degToRad(3.0), 1e-12);
+  EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).recalibration_gate_sigma, 0.0);
+  EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{recalibration_gate_sigma: 3}"), "test.yaml"))
+                       .recalibration_gate_sigma,
+                   3.0);
   for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}",
-                              "{max_failed_extensions: -1}", "{max_extension_heading_stddev_deg: -1}"}) {
+                              "{max_failed_extensions: -1}", "{max_extension_heading_stddev_deg: -1}",
+                              "{recalibration_gate_sigma: -2}"}) {
     try {
       parseExplorationOptions(YamlReader(YAML::Load(refused), "test.yaml"));
       FAIL() << refused;
@@ -670,6 +675,34 @@ TEST_F(Planner, ARecalibrationThatWouldTurnTheRobotAroundIsRefused) {
   }
   ExplorationOptions bad = testOptions();
   bad.max_recalibration_turn_rad = degToRad(200.0);
+  EXPECT_THROW(bad.validate(), InvalidArgument);
+}
+
+// The innovation gate: a turn of 75° is below max_recalibration_turn (90°) but beyond three
+// standard deviations of what three legs of odometry drift; a 1° turn passes the same gate.
+TEST_F(Planner, TheRecalibrationGateRefusesATurnBeyondTheExpectedError) {
+  for (const double turn_deg : {75.0, 1.0}) {
+    for (const double sigmas : {3.0, 0.0}) {
+      GraphMapper local_graph;
+      InProcessMapper local{&local_graph};
+      ExplorationOptions o = testOptions();
+      o.recalibration_gate_sigma = sigmas;
+      ExplorationPlanner p(o, &local, 1);
+      double t = 0.0;
+      const double prior = closeLoopToTheStartNode(&p, local_graph, &t, 0.1);
+      const double upsilon = wrapAngle(prior + degToRad(turn_deg) - local_graph.graph().node(0).pose.theta);
+      p.onHomeFinished(t, {true, upsilon, ""}, view(0));
+      const bool refused = sigmas > 0.0 && turn_deg > 10.0;
+      EXPECT_EQ(p.status().implausible_recalibrations, refused ? 1 : 0) << turn_deg << " deg, gate " << sigmas;
+      EXPECT_EQ(p.status().loop_closures, refused ? 0 : 1) << turn_deg << " deg, gate " << sigmas;
+      EXPECT_NEAR(wrapAngle(p.mapPose().theta - prior), refused ? 0.0 : degToRad(turn_deg), 1e-9);
+      if (refused) {
+        EXPECT_NE(p.status().last_error.find("(gate "), std::string::npos) << p.status().last_error;
+      }
+    }
+  }
+  ExplorationOptions bad = testOptions();
+  bad.recalibration_gate_sigma = -1.0;
   EXPECT_THROW(bad.validate(), InvalidArgument);
 }
 

@@ -137,6 +137,10 @@ struct ExplorationOptions {
   // the node's heading is broken — and handled as a failed trial: no link, no recalibration (an
   // extension of the paper; the odometry alone drifts a few degrees per leg). 0 = off.
   double max_recalibration_turn_rad = degToRad(90.0);
+  // The same test against the expected error (0 = off; extends the paper): a turn larger than this many
+  // standard deviations of φ_n + υ − the estimate, whose variance is the robot's heading variance
+  // (robotHeadingVariance), the node's and υ's — the innovation gate of the fused recalibration.
+  double recalibration_gate_sigma = 0.0;
   // Extends the paper (0 = off): before the planner extends a node (route learning's next leg, or an
   // extension step) whose heading standard deviation in the heading network exceeds this
   // (heading_fusion.h: the marginal of eq. 18 over the planner's heading measurements), it first homes
@@ -291,6 +295,8 @@ class ExplorationPlanner {
   // The heading offset to recalibrate with at `node` (υ itself unless fused; heading_fusion.h), and
   // the robot's heading variance after it.
   double recalibrationOffset(NodeId node, double heading_offset_rad);
+  // The variance of φ_n + υ − the robot's heading estimate at `node` (recalibration_gate_sigma).
+  double recalibrationTurnVariance(NodeId node) const;
   double robotHeadingVariance() const;
   // homed: the robot reached the node by homing (recordNode: it stands where it recorded it).
   void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2, bool homed);
