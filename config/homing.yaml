@@ -17,6 +17,8 @@ homing:
   success_distance_ratio: 0.0
   success_iterations: 2      # consecutive ρ* = 0 estimates end a trial with success
   max_iterations: 40
+  reversal_step_factor: 1.0   # < 1: a home direction opposite to the last step's shortens the steps by this factor (1: undamped, the paper; README "Damped homing steps")
+  converged_step_m: 0.0       # > 0: damped steps shorter than this end the trial with success (0: never)
   max_avoidance_episodes: 3
   settle_s: 0.2
   snapshot_timeout_s: 2.0
