@@ -105,17 +105,19 @@ double ExplorationPlanner::robotHeadingVariance() const {
   return anchor_heading_variance_ + relative_.covariance()(2, 2);
 }
 
-double ExplorationPlanner::recalibrationTurnVariance(NodeId node) const {
-  const auto known = node_heading_variance_.find(node);
-  const double node_variance = known == node_heading_variance_.end() ? 0.0 : known->second;
-  return robotHeadingVariance() + node_variance + options_.heading_offset_variance_rad2;
-}
-
-double ExplorationPlanner::recalibrationOffset(NodeId node, double heading_offset_rad) {
+double ExplorationPlanner::measuredHeadingVariance(NodeId node) const {
   const auto known = node_heading_variance_.find(node);
   // A node the planner did not record (a loaded graph) counts as exact: the paper's reset.
   const double node_variance = known == node_heading_variance_.end() ? 0.0 : known->second;
-  const double measured_variance = node_variance + options_.heading_offset_variance_rad2;
+  return node_variance + options_.heading_offset_variance_rad2;
+}
+
+double ExplorationPlanner::recalibrationTurnVariance(NodeId node) const {
+  return robotHeadingVariance() + measuredHeadingVariance(node);
+}
+
+double ExplorationPlanner::recalibrationOffset(NodeId node, double heading_offset_rad) {
+  const double measured_variance = measuredHeadingVariance(node);
   if (options_.recalibration != "fused" || leg_start_ == node || leg_start_ < 0) {
     // Reset; also when the robot's heading came from this node (the prior's error is the node's own).
     anchor_heading_variance_ = measured_variance;

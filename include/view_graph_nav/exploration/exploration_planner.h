@@ -295,6 +295,9 @@ class ExplorationPlanner {
   // The heading offset to recalibrate with at `node` (υ itself unless fused; heading_fusion.h), and
   // the robot's heading variance after it.
   double recalibrationOffset(NodeId node, double heading_offset_rad);
+  // The variance of φ_n + υ as a measurement of the robot's heading at `node`: the node's heading
+  // variance when the planner recorded it (0 for a node it did not record) plus υ's.
+  double measuredHeadingVariance(NodeId node) const;
   // The variance of φ_n + υ − the robot's heading estimate at `node` (recalibration_gate_sigma).
   double recalibrationTurnVariance(NodeId node) const;
   double robotHeadingVariance() const;
