@@ -158,6 +158,20 @@ ExplorationSummary summarizeExploration(const ExplorationRecord& r, double robot
   }
   s.heading_error_max_deg = heading.empty() ? 0.0 : *std::max_element(heading.begin(), heading.end());
   s.heading_error_p95_deg = percentile(heading, 0.95);
+  // Drift since the last anchoring: (odometry turn − true turn) since then, per trajectory sample.
+  std::vector<double> drift;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < n && !r.anchorings.empty(); ++i) {
+    const double t_s = r.trajectory_truth[i].t_s;
+    if (t_s < r.anchorings.front().t_s) continue;
+    while (k + 1 < r.anchorings.size() && r.anchorings[k + 1].t_s <= t_s) ++k;
+    const AnchoringMark& m = r.anchorings[k];
+    const double odometry_turn = wrapAngle(r.trajectory_uncalibrated[i].pose.theta - m.odometry_theta_rad);
+    const double true_turn = wrapAngle(r.trajectory_truth[i].pose.theta - m.true_theta_rad);
+    drift.push_back(std::abs(radToDeg(wrapAngle(odometry_turn - true_turn))));
+  }
+  s.heading_drift_max_deg = drift.empty() ? 0.0 : *std::max_element(drift.begin(), drift.end());
+  s.heading_drift_p95_deg = percentile(drift, 0.95);
   s.trajectory_error_p95_cm = percentile(position, 0.95);
   s.uncalibrated_trajectory_error_p95_cm = percentile(uncalibrated, 0.95);
   s.distance_m = r.distance_m;
@@ -189,6 +203,10 @@ void writeExplorationResults(const ExplorationRecord& r, const ExplorationSummar
   y << YAML::Key << "node_scale" << YAML::Value << s.node_scale;
   y << YAML::Key << "heading_error_max_deg" << YAML::Value << s.heading_error_max_deg;
   y << YAML::Key << "heading_error_p95_deg" << YAML::Value << s.heading_error_p95_deg;
+  if (!r.anchorings.empty()) {  // the in-process run knows its anchorings; the ROS client does not
+    y << YAML::Key << "heading_drift_max_deg" << YAML::Value << s.heading_drift_max_deg;
+    y << YAML::Key << "heading_drift_p95_deg" << YAML::Value << s.heading_drift_p95_deg;
+  }
   y << YAML::Key << "trajectory_error_p95_cm" << YAML::Value << s.trajectory_error_p95_cm;
   y << YAML::Key << "uncalibrated_trajectory_error_p95_cm" << YAML::Value << s.uncalibrated_trajectory_error_p95_cm;
   y << YAML::Key << "distance_m" << YAML::Value << s.distance_m;

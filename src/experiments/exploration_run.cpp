@@ -98,13 +98,23 @@ ExplorationRecord runExploration(const Arena& arena, const RobotDescription& rob
     record.events.push_back(formatNumber(t) + "," + what + "," + toString(request.step) + "," + std::to_string(node) +
                             "," + detail);
   };
+  long anchorings = mapper.anchorings();
+  auto markAnchoring = [&]() {
+    record.anchorings.push_back({sim.time_s(), rig.odometry.pose().theta, sim.pose().theta});
+  };
   hooks.after_decision = [&]() {
     while (static_cast<int>(record.node_truth.size()) < mapper.graph().nodeCount()) {
       record.node_truth.push_back(sim.pose());
     }
+    if (mapper.anchorings() != anchorings) {
+      anchorings = mapper.anchorings();
+      markAnchoring();
+    }
   };
 
   planner.start(sim.time_s(), rig.odometry.pose(), rig.odometry.covariance());
+  markAnchoring();  // the map frame is the start pose
+  anchorings = mapper.anchorings();
   hooks.sample(sim.time_s());
   const bool done = executeRequests(rig, planner, max_steps, hooks, &record.distance_m);
   hooks.sample(sim.time_s());

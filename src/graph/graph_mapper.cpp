@@ -174,6 +174,7 @@ void GraphMapper::setReference(NodeId node) {
   reference_ = node;
   reference_odometry_ = graph_.node(node).odometry_pose;
   reference_offset_rad_ = 0.0;
+  ++anchorings_;
 }
 
 void GraphMapper::recalibrate(NodeId node, const Pose2& odometry_pose, double heading_offset_rad) {
@@ -188,6 +189,7 @@ void GraphMapper::recalibrate(NodeId node, const Pose2& odometry_pose, double he
   reference_ = node;
   reference_odometry_ = odometry_pose;
   reference_offset_rad_ = wrapAngle(heading_offset_rad);
+  ++anchorings_;
 }
 
 int GraphMapper::measurementsOn(NodeId a, NodeId b) const {

@@ -292,8 +292,10 @@ int explore(const std::string& arena_file, const std::string& robot_file, const 
   vgn::writeExplorationResults(record, s, out_folder);
   std::printf("explore: %d nodes, %d edges (mean degree %.2f), %d dead ends, %d loop closures, homing %d/%d\n",
               s.nodes, s.edges, s.mean_degree, s.dead_ends, s.loop_closures, s.homing_successes, s.homing_trials);
-  std::printf("explore: coverage %.3f, node RMSE (rigid) %.2f cm, scale %.3f, heading error max %.1f deg p95 %.1f deg\n",
-              s.coverage, s.node_rmse_rigid_cm, s.node_scale, s.heading_error_max_deg, s.heading_error_p95_deg);
+  std::printf("explore: coverage %.3f, node RMSE (rigid) %.2f cm, scale %.3f, heading error max %.1f deg p95 %.1f deg "
+              "(drift since the last node: max %.1f deg p95 %.1f deg)\n",
+              s.coverage, s.node_rmse_rigid_cm, s.node_scale, s.heading_error_max_deg, s.heading_error_p95_deg,
+              s.heading_drift_max_deg, s.heading_drift_p95_deg);
   std::printf("explore: trajectory error p95 %.1f cm (uncalibrated %.1f cm), %.1f m driven, sim %.0f s, wall %.1f s, "
               "end: %s\n",
               s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm, s.distance_m, s.sim_time_s,

@@ -66,6 +66,11 @@ TEST(ExplorationRun, SmallArenaToANodeBudgetIsConnectedAccurateAndReproducible) 
   EXPECT_GE(s.edges, s.nodes - 1);
   EXPECT_GT(s.distance_m, 1.0);
   EXPECT_LE(s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm + 5.0);
+  // Every recorded node re-anchors map → odom (and so does every homing success), after the start.
+  ASSERT_GE(a.anchorings.size(), 12u);
+  for (std::size_t i = 1; i < a.anchorings.size(); ++i) EXPECT_LE(a.anchorings[i - 1].t_s, a.anchorings[i].t_s);
+  EXPECT_GT(s.heading_drift_max_deg, 0.0);
+  EXPECT_LE(s.heading_drift_p95_deg, s.heading_drift_max_deg);
 
   // Same seed → the same graph file, byte for byte.
   const ExplorationRecord b = runExploration(arena, robot, arena.start, runOptions(12), 3);
@@ -88,7 +93,7 @@ TEST(ExplorationRun, SmallArenaToANodeBudgetIsConnectedAccurateAndReproducible) 
   const YAML::Node summary = YAML::LoadFile(dir + "/out/summary.yaml");
   for (const char* key : {"nodes", "edges", "dead_ends", "loop_closures", "homing_trials", "homing_successes",
                           "coverage", "node_rmse_rigid_cm", "node_scale", "heading_error_max_deg",
-                          "heading_error_p95_deg", "trajectory_error_p95_cm", "uncalibrated_trajectory_error_p95_cm",
+                          "heading_error_p95_deg", "heading_drift_max_deg", "heading_drift_p95_deg", "trajectory_error_p95_cm", "uncalibrated_trajectory_error_p95_cm",
                           "distance_m", "sim_time_s", "wall_time_s", "anchor_loops", "implausible_recalibrations", "end_reason"}) {
     EXPECT_TRUE(summary[key].IsDefined()) << key;
   }
@@ -110,6 +115,51 @@ TEST(ExplorationRun, SmallArenaWithoutBudgetEndsByItselfCoveredByAMesh) {
   EXPECT_LT(s.node_rmse_rigid_cm, 3.0);
   EXPECT_LT(s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm);
   EXPECT_GT(s.dead_ends, 0) << "the walls are met";
+}
+
+// A record whose odometry turns 1 % faster than the robot and whose trajectory is sampled every second.
+ExplorationRecord turningRecord(const std::vector<double>& anchor_times_s) {
+  ExplorationRecord r;
+  r.arena = smallArena();
+  const double omega = 0.3;  // rad/s, so the true heading crosses ±π
+  auto odometry = [&](double t) { return wrapAngle(1.01 * omega * t); };
+  auto truth = [&](double t) { return wrapAngle(omega * t + 0.2); };  // another frame: world = map rotated by 0.2
+  r.world_from_map = {0.0, 0.0, 0.2};
+  for (int i = 0; i <= 40; ++i) {
+    const double t = i;
+    r.trajectory_truth.push_back({t, {0.0, 0.0, truth(t)}});
+    r.trajectory_estimated.push_back({t, {0.0, 0.0, odometry(t)}});
+    r.trajectory_uncalibrated.push_back({t, {0.0, 0.0, odometry(t)}});
+  }
+  for (double t : anchor_times_s) r.anchorings.push_back({t, odometry(t), truth(t)});
+  return r;
+}
+
+TEST(ExplorationRun, HeadingDriftIsMeasuredSinceTheLastAnchoring) {
+  const double per_s = radToDeg(0.01 * 0.3);  // the odometry's drift rate, deg/s
+  // Anchored at the start only: the drift is the whole heading error, 40 s of it at the end.
+  const ExplorationSummary once = summarizeExploration(turningRecord({0.0}), 0.03);
+  EXPECT_NEAR(once.heading_drift_max_deg, 40.0 * per_s, 1e-9);
+  EXPECT_NEAR(once.heading_error_max_deg, 40.0 * per_s, 1e-9);
+  // Anchored again at 10 s and 25 s: at most 15 s of drift (25 → 40 s), although the heading error
+  // itself (never corrected here) still grows to 40 s of it.
+  const ExplorationSummary thrice = summarizeExploration(turningRecord({0.0, 10.0, 25.0}), 0.03);
+  EXPECT_NEAR(thrice.heading_drift_max_deg, 15.0 * per_s, 1e-9);
+  EXPECT_NEAR(thrice.heading_error_max_deg, 40.0 * per_s, 1e-9);
+  EXPECT_LT(thrice.heading_drift_p95_deg, thrice.heading_drift_max_deg + 1e-12);
+  EXPECT_GT(thrice.heading_drift_p95_deg, 10.0 * per_s);
+  // Without anchorings (the ROS client's record) there is nothing to measure, and summary.yaml says so
+  // by leaving the keys out.
+  const ExplorationRecord none = turningRecord({});
+  const ExplorationSummary s = summarizeExploration(none, 0.03);
+  EXPECT_EQ(s.heading_drift_max_deg, 0.0);
+  const std::string dir = (std::filesystem::temp_directory_path() / "vgn_test_exploration_drift").string();
+  std::filesystem::remove_all(dir);
+  writeExplorationResults(none, s, dir);
+  EXPECT_FALSE(YAML::LoadFile(dir + "/summary.yaml")["heading_drift_max_deg"].IsDefined());
+  const ExplorationRecord anchored = turningRecord({0.0, 10.0});
+  writeExplorationResults(anchored, summarizeExploration(anchored, 0.03), dir);
+  EXPECT_NEAR(YAML::LoadFile(dir + "/summary.yaml")["heading_drift_max_deg"].as<double>(), 30.0 * per_s, 1e-9);
 }
 
 TEST(ExplorationRun, StartInsideAnObstacleIsRefused) {

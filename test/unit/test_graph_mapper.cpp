@@ -87,6 +87,29 @@ TEST(GraphMapper, RefusedInputsLeaveTheGraphExactlyAsItWas) {
   EXPECT_TRUE(mapper.graph() == before);
 }
 
+TEST(GraphMapper, AnchoringsCountEveryReAnchoringOfMapFromOdomAndNoRefusedOne) {
+  GraphMapper mapper;
+  EXPECT_EQ(mapper.anchorings(), 0);
+  mapper.addNode(stripes(0), {0, 0, 0}, Eigen::Matrix3d::Zero());
+  mapper.addNode(stripes(3), {0.3, 0, 0}, Eigen::Matrix3d::Zero());
+  EXPECT_EQ(mapper.anchorings(), 2);  // each recorded node
+  mapper.recalibrate(0, {0.01, 0.0, 0.1}, 0.05);
+  EXPECT_EQ(mapper.anchorings(), 3);
+  EXPECT_THROW(mapper.recalibrate(7, {0, 0, 0}, 0.0), InvalidArgument);
+  EXPECT_THROW(mapper.recalibrate(0, {std::nan(""), 0, 0}, 0.0), InvalidArgument);
+  EXPECT_EQ(mapper.anchorings(), 3);
+  mapper.setGraph(mapper.graph());
+  EXPECT_EQ(mapper.anchorings(), 4);
+  // Measurements move nodes but do not re-anchor.
+  PoseRelation r;
+  r.from = 0;
+  r.to = 1;
+  r.delta = {0.31, 0.0, 0.0};
+  r.covariance = 1e-4 * Eigen::Matrix3d::Identity();
+  mapper.addPoseRelation(r);
+  EXPECT_EQ(mapper.anchorings(), 4);
+}
+
 TEST(GraphMapper, MeasurementsRelaxTowardsTheTruth) {
   GridGraphOptions options;
   options.rows = 3;

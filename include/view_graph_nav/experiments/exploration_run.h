@@ -60,6 +60,14 @@ double safetyNetS(double limit_s, double planner_max_time_s);
 // (relaxation and batch settings). Throws ConfigError naming the file and the key.
 ExplorationRunOptions loadExplorationRunOptions(const std::string& config_dir);
 
+// An instant at which map → odom was re-anchored at a node (a node recorded, a recalibration), with the
+// odometry's heading (odom frame) and the true heading (world frame) then.
+struct AnchoringMark {
+  double t_s = 0.0;
+  double odometry_theta_rad = 0.0;
+  double true_theta_rad = 0.0;
+};
+
 // One exploration run: what the robot estimated, and the truth for the evaluation.
 struct ExplorationRecord {
   Arena arena;
@@ -70,6 +78,7 @@ struct ExplorationRecord {
   std::vector<StampedPose> trajectory_truth;   // world frame
   std::vector<StampedPose> trajectory_estimated;     // map → odom ⊕ odometry (map frame)
   std::vector<StampedPose> trajectory_uncalibrated;  // odometry alone (odom frame = map frame at start)
+  std::vector<AnchoringMark> anchorings;       // in time order; the first is the start
   ExplorationStatus status;
   // One line per request and per outcome: "t_s,event,step,node,detail" (events.csv).
   std::vector<std::string> events;
@@ -97,6 +106,11 @@ struct ExplorationSummary {
   double node_scale = 1.0;
   double heading_error_max_deg = 0.0;
   double heading_error_p95_deg = 0.0;
+  // The odometry's heading drift since the last anchoring (record.anchorings): the heading error that
+  // would remain if every recalibration and every recorded node had the true heading — the floor of
+  // heading_error_* for a path integrator corrected at nodes only. 0 without anchorings.
+  double heading_drift_max_deg = 0.0;
+  double heading_drift_p95_deg = 0.0;
   double trajectory_error_p95_cm = 0.0;
   double uncalibrated_trajectory_error_p95_cm = 0.0;
   double distance_m = 0.0;

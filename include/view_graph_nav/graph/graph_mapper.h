@@ -71,6 +71,9 @@ class GraphMapper {
   // a non-finite value.
   void recalibrate(NodeId node, const Pose2& odometry_pose, double heading_offset_rad);
   NodeId reference() const { return reference_; }
+  // How often map → odom has been re-anchored at a node: a node recorded, a recalibration, a graph
+  // loaded or set (the exploration run marks the instants to measure the drift between them).
+  long anchorings() const { return anchorings_; }
   // map → odom from the reference node (identity before the first node).
   Pose2 mapFromOdom() const;
 
@@ -91,6 +94,7 @@ class GraphMapper {
   Pose2 reference_odometry_;          // the odometry pose at the reference node
   double reference_offset_rad_ = 0.0; // υ there
   Pose2 map_from_odom_before_nodes_;
+  long anchorings_ = 0;
 };
 
 }  // namespace vgn
