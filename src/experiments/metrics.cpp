@@ -59,6 +59,7 @@ PoseErrors poseErrors(const std::vector<Pose2>& estimate, const std::vector<Pose
     out.max_position_error_m = std::max(out.max_position_error_m, d);
     const double h = wrapAngle(estimate[i].theta + out.alignment.rotation_rad - truth[i].theta);
     sum_h += h * h;
+    out.max_heading_error_rad = std::max(out.max_heading_error_rad, std::abs(h));
   }
   out.position_rmse_m = std::sqrt(sum_p / static_cast<double>(e.size()));
   out.heading_rmse_rad = std::sqrt(sum_h / static_cast<double>(e.size()));

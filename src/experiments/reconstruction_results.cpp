@@ -33,7 +33,7 @@ void writeReconstructionResults(const ReconstructionRecord& record, const std::v
   const char* letters = "abcd";
   std::vector<cv::Mat> panels;
   std::ostringstream table;
-  table << "condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
+  table << "condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg,heading_max_deg\n";
   YAML::Emitter y;
   y << YAML::BeginMap;
   y << YAML::Key << "experiment" << YAML::Value << "trajectory_reconstruction (paper 5.1, Fig. 7)";
@@ -77,13 +77,14 @@ void writeReconstructionResults(const ReconstructionRecord& record, const std::v
     table << name << "," << formatSignificant(100.0 * res.rigid.position_rmse_m, 6) << ","
           << formatSignificant(100.0 * res.similarity.position_rmse_m, 6) << ","
           << formatSignificant(res.scale, 6) << "," << formatSignificant(radToDeg(res.rigid.heading_rmse_rad), 6)
-          << "\n";
+          << "," << formatSignificant(radToDeg(res.rigid.max_heading_error_rad), 6) << "\n";
     y << YAML::Key << name << YAML::Value << YAML::BeginMap;
     y << YAML::Key << "rmse_rigid_cm" << YAML::Value << 100.0 * res.rigid.position_rmse_m;
     y << YAML::Key << "rmse_similarity_cm" << YAML::Value << 100.0 * res.similarity.position_rmse_m;
     y << YAML::Key << "max_error_rigid_cm" << YAML::Value << 100.0 * res.rigid.max_position_error_m;
     y << YAML::Key << "scale" << YAML::Value << res.scale;
     y << YAML::Key << "heading_rmse_deg" << YAML::Value << radToDeg(res.rigid.heading_rmse_rad);
+    y << YAML::Key << "heading_max_deg" << YAML::Value << radToDeg(res.rigid.max_heading_error_rad);
     y << YAML::Key << "triplets" << YAML::Value << res.triplets;
     y << YAML::Key << "headings" << YAML::Value << res.headings;
     if (res.condition == ReconstructionCondition::kVisionOptimised ||

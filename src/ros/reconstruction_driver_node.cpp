@@ -258,6 +258,7 @@ bool ReconstructionDriver::run() {
   out << YAML::Key << "rmse_similarity_cm" << YAML::Value << 100.0 * similar.position_rmse_m;
   out << YAML::Key << "scale" << YAML::Value << 1.0 / similar.alignment.scale;
   out << YAML::Key << "heading_rmse_deg" << YAML::Value << radToDeg(rigid.heading_rmse_rad);
+  out << YAML::Key << "heading_max_deg" << YAML::Value << radToDeg(rigid.max_heading_error_rad);
   out << YAML::Key << "optimize" << YAML::Value << optimize.response.message << YAML::EndMap;
   writeFileAtomically(options_.output_dir + "/mapper.yaml", std::string(out.c_str()) + "\n");
 

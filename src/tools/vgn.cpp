@@ -352,8 +352,11 @@ int reconstruct(const std::string& arena_file, const std::string& robot_file, co
   options.vision_sigma_from_mean_distance = !per_relation_sigma;
   if (extended) options.embedding = vgn::poseGraphEmbeddingOptions();  // leg lengths, floor, heading-first
   vgn::makeDirectories(out_folder);
-  std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg\n";
-  std::map<std::string, std::vector<std::pair<double, double>>> per_condition;  // (rigid RMSE, scale)
+  std::string csv = "seed,condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg,heading_max_deg\n";
+  struct SeedFigures {
+    double rmse_m, scale, heading_max_rad;
+  };
+  std::map<std::string, std::vector<SeedFigures>> per_condition;
   char line[256];
   for (int n = 0; n < seeds; ++n) {
     const std::uint64_t seed = first_seed + static_cast<std::uint64_t>(n);
@@ -363,31 +366,35 @@ int reconstruct(const std::string& arena_file, const std::string& robot_file, co
     vgn::writeReconstructionResults(record, results, out_folder + line);
     for (const vgn::ReconstructionResult& r : results) {
       const std::string name = vgn::conditionName(r.condition);
-      std::snprintf(line, sizeof(line), "%lu,%s,%.3f,%.3f,%.4f,%.2f\n", static_cast<unsigned long>(seed),
+      std::snprintf(line, sizeof(line), "%lu,%s,%.3f,%.3f,%.4f,%.2f,%.2f\n", static_cast<unsigned long>(seed),
                     name.c_str(), 100.0 * r.rigid.position_rmse_m, 100.0 * r.similarity.position_rmse_m, r.scale,
-                    vgn::radToDeg(r.rigid.heading_rmse_rad));
+                    vgn::radToDeg(r.rigid.heading_rmse_rad), vgn::radToDeg(r.rigid.max_heading_error_rad));
       csv += line;
-      per_condition[name].push_back({r.rigid.position_rmse_m, r.scale});
+      per_condition[name].push_back({r.rigid.position_rmse_m, r.scale, r.rigid.max_heading_error_rad});
     }
   }
   vgn::writeFileAtomically(out_folder + "/table.csv", csv);
-  std::printf("%-20s %22s %22s %24s\n", "condition", "rigid RMSE median cm", "rigid RMSE worst cm",
-              "scale median [min, max]");
+  std::printf("%-20s %22s %22s %24s %26s\n", "condition", "rigid RMSE median cm", "rigid RMSE worst cm",
+              "scale median [min, max]", "heading max median/worst");
   for (const vgn::ReconstructionCondition c : vgn::allConditions()) {
     auto v = per_condition[vgn::conditionName(c)];
     std::vector<double> rmse;
     std::vector<double> scale;
-    for (const auto& p : v) {
-      rmse.push_back(p.first);
-      scale.push_back(p.second);
+    std::vector<double> heading_max;
+    for (const SeedFigures& f : v) {
+      rmse.push_back(f.rmse_m);
+      scale.push_back(f.scale);
+      heading_max.push_back(vgn::radToDeg(f.heading_max_rad));
     }
     std::sort(rmse.begin(), rmse.end());
     std::sort(scale.begin(), scale.end());
+    std::sort(heading_max.begin(), heading_max.end());
     auto median = [](const std::vector<double>& x) {
       return x.size() % 2 ? x[x.size() / 2] : 0.5 * (x[x.size() / 2 - 1] + x[x.size() / 2]);
     };
-    std::printf("%-20s %22.2f %22.2f %12.3f [%.3f, %.3f]\n", vgn::conditionName(c).c_str(), 100.0 * median(rmse),
-                100.0 * rmse.back(), median(scale), scale.front(), scale.back());
+    std::printf("%-20s %22.2f %22.2f %12.3f [%.3f, %.3f] %14.1f / %.1f deg\n", vgn::conditionName(c).c_str(),
+                100.0 * median(rmse), 100.0 * rmse.back(), median(scale), scale.front(), scale.back(),
+                median(heading_max), heading_max.back());
   }
   std::printf("wrote %s/table.csv and seed_*/ (fig7.png, table.csv, summary.yaml, TUM files)\n", out_folder.c_str());
   return 0;

@@ -32,7 +32,15 @@ TEST(Metrics, RigidAlignmentRemovesAnExactRigidMotion) {
   const PoseErrors e = poseErrors(estimate, truth, false);
   EXPECT_NEAR(e.position_rmse_m, 0.0, 1e-12);
   EXPECT_NEAR(e.heading_rmse_rad, 0.0, 1e-12);
+  EXPECT_NEAR(e.max_heading_error_rad, 0.0, 1e-12);
   EXPECT_NEAR(e.alignment.rotation_rad, -0.7, 1e-12);
+  // One heading off by 0.3 rad (positions untouched, so the alignment stays): the maximum
+  // is that node's wrapped error, the RMSE its share.
+  std::vector<Pose2> turned = estimate;
+  turned[1].theta = wrapAngle(turned[1].theta + 0.3);
+  const PoseErrors one = poseErrors(turned, truth, false);
+  EXPECT_NEAR(one.max_heading_error_rad, 0.3, 1e-9);
+  EXPECT_NEAR(one.heading_rmse_rad, 0.3 / std::sqrt(static_cast<double>(truth.size())), 1e-9);
   EXPECT_DOUBLE_EQ(e.alignment.scale, 1.0);
 }
 

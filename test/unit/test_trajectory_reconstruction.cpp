@@ -210,6 +210,9 @@ TEST_F(RecordedSpiral, ConditionsOrderAsInThePaper) {
   EXPECT_LT(b.scale, 0.97);
   // Headings: the optimised headings share the gauge of the positions.
   EXPECT_LT(d.rigid.heading_rmse_rad, degToRad(8.0));
+  // The paper's Fig. 9 claim on this spiral (Fig. 6(b)): no node heading more than 10° off.
+  EXPECT_LT(d.rigid.max_heading_error_rad, degToRad(10.0));
+  EXPECT_GE(d.rigid.max_heading_error_rad, d.rigid.heading_rmse_rad);
   // Condition d adapts R per link from odometry (eq. 20b): values near the houses' distance (0.3–0.9 m).
   ASSERT_EQ(d.link_landmark_radii_m.size(), record_->links.size());
   for (double radius : d.link_landmark_radii_m) {
@@ -265,7 +268,7 @@ TEST_F(RecordedSpiral, WritesTheResultFolder) {
   std::ifstream table(folder + "/table.csv");
   std::string line;
   std::getline(table, line);
-  EXPECT_EQ(line, "condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg");
+  EXPECT_EQ(line, "condition,rmse_rigid_cm,rmse_similarity_cm,scale,heading_rmse_deg,heading_max_deg");
   int rows = 0;
   while (std::getline(table, line)) {
     ++rows;

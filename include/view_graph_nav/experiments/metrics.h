@@ -28,6 +28,7 @@ struct PoseErrors {
   double position_rmse_m = 0.0;
   double heading_rmse_rad = 0.0;
   double max_position_error_m = 0.0;
+  double max_heading_error_rad = 0.0;  // |wrapped heading difference|, after the alignment's rotation
   Alignment alignment;
 };
 
