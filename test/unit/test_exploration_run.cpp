@@ -93,8 +93,9 @@ TEST(ExplorationRun, SmallArenaToANodeBudgetIsConnectedAccurateAndReproducible) 
   const YAML::Node summary = YAML::LoadFile(dir + "/out/summary.yaml");
   for (const char* key : {"nodes", "edges", "dead_ends", "loop_closures", "homing_trials", "homing_successes",
                           "coverage", "node_rmse_rigid_cm", "node_scale", "heading_error_max_deg",
-                          "heading_error_p95_deg", "heading_drift_max_deg", "heading_drift_p95_deg", "trajectory_error_p95_cm", "uncalibrated_trajectory_error_p95_cm",
-                          "distance_m", "sim_time_s", "wall_time_s", "anchor_loops", "implausible_recalibrations", "end_reason"}) {
+                          "heading_error_p95_deg", "heading_drift_max_deg", "heading_drift_p95_deg",
+                          "trajectory_error_p95_cm", "uncalibrated_trajectory_error_p95_cm", "distance_m",
+                          "sim_time_s", "wall_time_s", "anchor_loops", "implausible_recalibrations", "end_reason"}) {
     EXPECT_TRUE(summary[key].IsDefined()) << key;
   }
   EXPECT_EQ(summary["nodes"].as<int>(), 12);
