@@ -101,6 +101,22 @@ double HeadingNetwork::variance(NodeId node) {
   return factor_->ldlt.solve(unit)(it->second);
 }
 
+double HeadingNetwork::relativeVariance(NodeId a, NodeId b) {
+  if (a < 0 || b < 0) {
+    throw InvalidArgument("HeadingNetwork::relativeVariance: node ids " + std::to_string(a) + " and " +
+                          std::to_string(b) + " must be >= 0");
+  }
+  if (a == b) return 0.0;
+  const auto ia = index_.find(a);
+  const auto ib = index_.find(b);
+  if (ia == index_.end() && ib == index_.end()) return 0.0;
+  if (!factor_) factorise();
+  Eigen::VectorXd difference = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(index_.size()));
+  if (ia != index_.end()) difference(ia->second) = 1.0;
+  if (ib != index_.end()) difference(ib->second) = -1.0;
+  return difference.dot(factor_->ldlt.solve(difference));
+}
+
 double ExplorationPlanner::robotHeadingVariance() const {
   return anchor_heading_variance_ + relative_.covariance()(2, 2);
 }
@@ -112,8 +128,14 @@ double ExplorationPlanner::measuredHeadingVariance(NodeId node) const {
   return node_variance + options_.heading_offset_variance_rad2;
 }
 
-double ExplorationPlanner::recalibrationTurnVariance(NodeId node) const {
-  return robotHeadingVariance() + measuredHeadingVariance(node);
+double ExplorationPlanner::recalibrationTurnVariance(NodeId node) {
+  if (leg_start_ < 0) return robotHeadingVariance() + measuredHeadingVariance(node);
+  // The turn is the innovation of the leg's heading measurement leg start → node: the two nodes'
+  // headings are correlated through the map (a neighbour is known relative to the leg start far
+  // better than either is relative to the start node), so the network's relative variance, the
+  // υ measured at the leg start, the drift since and the υ measured now.
+  return headings_.relativeVariance(leg_start_, node) + leg_start_offset_variance_ + relative_.covariance()(2, 2) +
+         options_.heading_offset_variance_rad2;
 }
 
 double ExplorationPlanner::recalibrationOffset(NodeId node, double heading_offset_rad) {

@@ -706,6 +706,37 @@ TEST_F(Planner, TheRecalibrationGateRefusesATurnBeyondTheExpectedError) {
   EXPECT_THROW(bad.validate(), InvalidArgument);
 }
 
+// The gate weighs the turn against what the robot can have drifted since the node its heading came
+// from, not against both nodes' uncertainty relative to the start: back at node 2 right after
+// recording it (two legs from node 0, whose turns and lengths node 2's heading carries), a 20° turn is
+// refused although it is well within node 2's own uncertainty; a 2° turn is applied.
+TEST_F(Planner, TheRecalibrationGateWeighsTheTurnAgainstTheDriftSinceTheLegStart) {
+  for (const double turn_deg : {20.0, 2.0}) {
+    GraphMapper local_graph;
+    InProcessMapper local{&local_graph};
+    ExplorationOptions o = testOptions();
+    o.recalibration_gate_sigma = 3.0;
+    ExplorationPlanner p(o, &local, 1);
+    double t = 0.0;
+    Pose2 pose = recordNodeOne(&p, &t, o);
+    ExplorationRequest r = p.next(t, view(1));
+    pose = turnInPlace(&p, &t, pose, r.move.turn_rad);
+    pose = driveStraight(&p, &t, pose, o.max_node_distance_m);
+    p.onMoveFinished(t, MoveResult::kReached, view(2));
+    ASSERT_EQ(local_graph.graph().nodeCount(), 3);
+    p.next(t, view(2));                                   // the leg from node 2 ...
+    p.onMoveFinished(t, MoveResult::kBlocked, view(4));  // ... blocked at once
+    r = p.next(t, view(4));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << r.description;
+    ASSERT_EQ(r.node, 2) << r.description;
+    const double prior = faceAtNode(&p, local_graph, t, pose, 2, 0.0, degToRad(turn_deg));
+    p.onHomeFinished(t, {true, 0.0, ""}, view(2));
+    const bool refused = turn_deg > 10.0;
+    EXPECT_EQ(p.status().implausible_recalibrations, refused ? 1 : 0) << turn_deg << " deg";
+    EXPECT_NEAR(wrapAngle(p.mapPose().theta - prior), refused ? 0.0 : -degToRad(turn_deg), 1e-9) << turn_deg;
+  }
+}
+
 TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
   ExplorationOptions o = testOptions();
   ExplorationPlanner p(o, &mapper, 1);

@@ -74,6 +74,23 @@ TEST(HeadingNetwork, ALoopToTheAnchorMeasuresTheChainAgain) {
   EXPECT_NEAR(twice.variance(5), 0.5 * v, 1e-3 * v);
 }
 
+// The relative variance of two nodes is their effective resistance: along the chain the legs between
+// them, through a loop the parallel sum of both ways; to the anchor it is the node's own variance.
+TEST(HeadingNetwork, TheRelativeVarianceIsTheResistanceBetweenTwoNodes) {
+  const double v = 1e-3;
+  HeadingNetwork n = chainFromTheAnchor(3, v);
+  EXPECT_NEAR(n.relativeVariance(2, 3), v, 1e-3 * v);
+  EXPECT_NEAR(n.relativeVariance(3, 1), 2 * v, 2e-3 * v);
+  EXPECT_NEAR(n.relativeVariance(0, 3), n.variance(3), 1e-15);
+  EXPECT_DOUBLE_EQ(n.relativeVariance(3, 3), 0.0);
+  EXPECT_DOUBLE_EQ(n.relativeVariance(0, 9), 0.0) << "two anchors";
+  n.addMeasurement(3, 0, v);
+  // 1-2-3 (2v) in parallel with 1-0-3 (2v); 2-3 (v) in parallel with 2-1-0-3 (3v).
+  EXPECT_NEAR(n.relativeVariance(1, 3), v, 1e-3 * v);
+  EXPECT_NEAR(n.relativeVariance(2, 3), 0.75 * v, 1e-3 * v);
+  EXPECT_THROW(n.relativeVariance(-1, 2), InvalidArgument);
+}
+
 TEST(HeadingNetwork, ANodeNoMeasurementAnchorsIsAsUncertainAsTheCircle) {
   HeadingNetwork n;
   n.addFreeNode(7);

@@ -298,8 +298,9 @@ class ExplorationPlanner {
   // The variance of φ_n + υ as a measurement of the robot's heading at `node`: the node's heading
   // variance when the planner recorded it (0 for a node it did not record) plus υ's.
   double measuredHeadingVariance(NodeId node) const;
-  // The variance of φ_n + υ − the robot's heading estimate at `node` (recalibration_gate_sigma).
-  double recalibrationTurnVariance(NodeId node) const;
+  // The variance of φ_n + υ − the robot's heading estimate at `node` (recalibration_gate_sigma): from
+  // the leg start's relative variance to `node` in the heading network, not from the two absolute ones.
+  double recalibrationTurnVariance(NodeId node);
   double robotHeadingVariance() const;
   // homed: the robot reached the node by homing (recordNode: it stands where it recorded it).
   void resetLegAt(NodeId node, double heading_offset_rad, double offset_variance_rad2, bool homed);

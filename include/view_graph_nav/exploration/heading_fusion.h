@@ -65,6 +65,9 @@ class HeadingNetwork {
   void addMeasurement(NodeId a, NodeId b, double variance_rad2);
   // 0 for an anchor; throws InvalidArgument on a negative id.
   double variance(NodeId node);
+  // The variance of the difference of two nodes' headings (their effective resistance): what a new
+  // measurement between them is predicted with; 0 for a = b or two anchors. Throws on a negative id.
+  double relativeVariance(NodeId a, NodeId b);
   int measurementCount() const { return static_cast<int>(measurements_.size()); }
 
  private:
