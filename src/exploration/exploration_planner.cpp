@@ -93,6 +93,7 @@ void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::
   chain_ = false;
   route_.clear();
   localize_attempts_ = 0;
+  refused_turn_variance_ = 0.0;
   avoidance_failures_in_a_row_ = 0;
   mapper_waits_ = 0;
   status_.finished = false;
@@ -496,6 +497,9 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
       const bool too_far = options_.max_recalibration_turn_rad > 0.0 && std::abs(turn) > options_.max_recalibration_turn_rad;
       implausible = too_far || (gate > 0.0 && std::abs(turn) > gate);
       if (implausible) {
+        // A refused turn is also evidence against the robot's own heading: the next trial's gate
+        // allows for it, so that two successes agreeing on a turn are taken even when the first is not.
+        if (!too_far) refused_turn_variance_ = std::max(refused_turn_variance_, turn * turn);
         ++status_.implausible_recalibrations;
         status_.last_error = "homing trial to " + nodeName(target) + " refused: its recalibration would turn the "
                              "heading by " + formatNumber(std::round(radToDeg(turn))) + " deg" +

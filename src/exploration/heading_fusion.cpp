@@ -129,13 +129,13 @@ double ExplorationPlanner::measuredHeadingVariance(NodeId node) const {
 }
 
 double ExplorationPlanner::recalibrationTurnVariance(NodeId node) {
-  if (leg_start_ < 0) return robotHeadingVariance() + measuredHeadingVariance(node);
+  if (leg_start_ < 0) return robotHeadingVariance() + measuredHeadingVariance(node) + refused_turn_variance_;
   // The turn is the innovation of the leg's heading measurement leg start → node: the two nodes'
   // headings are correlated through the map (a neighbour is known relative to the leg start far
   // better than either is relative to the start node), so the network's relative variance, the
   // υ measured at the leg start, the drift since and the υ measured now.
   return headings_.relativeVariance(leg_start_, node) + leg_start_offset_variance_ + relative_.covariance()(2, 2) +
-         options_.heading_offset_variance_rad2;
+         options_.heading_offset_variance_rad2 + refused_turn_variance_;
 }
 
 double ExplorationPlanner::recalibrationOffset(NodeId node, double heading_offset_rad) {

@@ -709,7 +709,8 @@ TEST_F(Planner, TheRecalibrationGateRefusesATurnBeyondTheExpectedError) {
 // The gate weighs the turn against what the robot can have drifted since the node its heading came
 // from, not against both nodes' uncertainty relative to the start: back at node 2 right after
 // recording it (two legs from node 0, whose turns and lengths node 2's heading carries), a 20° turn is
-// refused although it is well within node 2's own uncertainty; a 2° turn is applied.
+// refused although it is well within node 2's own uncertainty, until a second success agrees on it; a
+// 2° turn is applied at once.
 TEST_F(Planner, TheRecalibrationGateWeighsTheTurnAgainstTheDriftSinceTheLegStart) {
   for (const double turn_deg : {20.0, 2.0}) {
     GraphMapper local_graph;
@@ -734,6 +735,16 @@ TEST_F(Planner, TheRecalibrationGateWeighsTheTurnAgainstTheDriftSinceTheLegStart
     const bool refused = turn_deg > 10.0;
     EXPECT_EQ(p.status().implausible_recalibrations, refused ? 1 : 0) << turn_deg << " deg";
     EXPECT_NEAR(wrapAngle(p.mapPose().theta - prior), refused ? 0.0 : -degToRad(turn_deg), 1e-9) << turn_deg;
+    if (!refused) continue;
+    // A second success that agrees on the turn is taken: the refusal counted against the robot's own
+    // heading too.
+    r = p.next(t, view(2));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << r.description;
+    const double again = faceAtNode(&p, local_graph, t, pose, r.node, 0.0, degToRad(turn_deg));
+    p.onHomeFinished(t, {true, 0.0, ""}, view(r.node));
+    EXPECT_EQ(p.status().implausible_recalibrations, 1);
+    EXPECT_EQ(p.status().homing_successes, 1);
+    EXPECT_NEAR(wrapAngle(p.mapPose().theta - again), -degToRad(turn_deg), 1e-9);
   }
 }
 

@@ -299,7 +299,8 @@ class ExplorationPlanner {
   // variance when the planner recorded it (0 for a node it did not record) plus υ's.
   double measuredHeadingVariance(NodeId node) const;
   // The variance of φ_n + υ − the robot's heading estimate at `node` (recalibration_gate_sigma): from
-  // the leg start's relative variance to `node` in the heading network, not from the two absolute ones.
+  // the leg start's relative variance to `node` in the heading network, not from the two absolute ones,
+  // plus the largest squared turn the gate refused since the robot last stood at a node.
   double recalibrationTurnVariance(NodeId node);
   double robotHeadingVariance() const;
   // homed: the robot reached the node by homing (recordNode: it stands where it recorded it).
@@ -353,6 +354,7 @@ class ExplorationPlanner {
   // Heading variances for the fused recalibration: the robot's when it last stood at a node (leg_start_;
   // the path integrator's heading variance since is added), and each node's when it was recorded.
   double anchor_heading_variance_ = 0.0;
+  double refused_turn_variance_ = 0.0;  // the largest squared turn the gate refused since the last node
   std::map<NodeId, double> node_heading_variance_;
   HeadingNetwork headings_;  // the nodes the planner recorded and its heading measurements
   std::set<std::pair<NodeId, NodeId>> anchor_pairs_;  // pairs anchorLoop has tried
