@@ -92,13 +92,17 @@ void HeadingNetwork::factorise() {
 double HeadingNetwork::variance(NodeId node) {
   if (node < 0) throw InvalidArgument("HeadingNetwork::variance: node id " + std::to_string(node) + " is negative");
   const auto it = index_.find(node);
-  if (it == index_.end()) return 0.0;
+  return it == index_.end() ? 0.0 : resistance(it->second, -1);
+}
+
+double HeadingNetwork::resistance(int row_a, int row_b) {
   if (!factor_) factorise();
   // Positive definite by the priors, so the factorisation cannot fail short of non-finite weights,
   // which addMeasurement refuses.
-  Eigen::VectorXd unit = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(index_.size()));
-  unit(it->second) = 1.0;
-  return factor_->ldlt.solve(unit)(it->second);
+  Eigen::VectorXd difference = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(index_.size()));
+  if (row_a >= 0) difference(row_a) = 1.0;
+  if (row_b >= 0) difference(row_b) = -1.0;
+  return difference.dot(factor_->ldlt.solve(difference));
 }
 
 double HeadingNetwork::relativeVariance(NodeId a, NodeId b) {
@@ -110,11 +114,7 @@ double HeadingNetwork::relativeVariance(NodeId a, NodeId b) {
   const auto ia = index_.find(a);
   const auto ib = index_.find(b);
   if (ia == index_.end() && ib == index_.end()) return 0.0;
-  if (!factor_) factorise();
-  Eigen::VectorXd difference = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(index_.size()));
-  if (ia != index_.end()) difference(ia->second) = 1.0;
-  if (ib != index_.end()) difference(ib->second) = -1.0;
-  return difference.dot(factor_->ldlt.solve(difference));
+  return resistance(ia == index_.end() ? -1 : ia->second, ib == index_.end() ? -1 : ib->second);
 }
 
 double ExplorationPlanner::robotHeadingVariance() const {

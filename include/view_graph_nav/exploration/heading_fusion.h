@@ -78,6 +78,8 @@ class HeadingNetwork {
   };
   struct Factor;
   void factorise();
+  // (e_a − e_b)ᵀ Σ (e_a − e_b) over rows of free nodes; -1 stands for an anchor (a zero entry).
+  double resistance(int row_a, int row_b);
 
   std::map<NodeId, int> index_;  // free node → row
   std::vector<Measurement> measurements_;
