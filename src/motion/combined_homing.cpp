@@ -104,13 +104,24 @@ BodyIncrement arcIncrementBetween(const Pose2& from, const Pose2& to) {
   return inc;
 }
 
+namespace {
+
+// The trial's own steps stop at an obstacle and hand over to the avoidance layer (Fig. 2); only move
+// goals slide past one (PolarMoveOptions::max_deflection_m).
+PolarMoveOptions withoutDeflection(PolarMoveOptions move) {
+  move.max_deflection_m = 0.0;
+  return move;
+}
+
+}  // namespace
+
 CombinedHoming::CombinedHoming(const std::vector<IrSensorPlacement>& sensors,
                                std::shared_ptr<const SnapshotHoming> homing,
                                const CombinedHomingOptions& options, std::uint64_t seed)
     : options_((options.validate(), options)),
       homing_(std::move(homing)),
       avoidance_(sensors, options.avoidance, seed),
-      move_(avoidance_.sectors(), options.move),
+      move_(avoidance_.sectors(), withoutDeflection(options.move)),
       relative_(options.relative_integrator) {
   if (!homing_) throw InvalidArgument("CombinedHoming: expected a snapshot homing method, got none");
 }

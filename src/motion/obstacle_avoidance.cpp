@@ -106,6 +106,7 @@ IrSectors::IrSectors(const std::vector<IrSensorPlacement>& sensors, double front
       sector = b > 0.0 ? IrSector::kLeft : IrSector::kRight;
     }
     sector_of_.push_back(sector);
+    bearing_of_.push_back(b);
   }
 }
 

@@ -53,6 +53,8 @@ void PolarMoveOptions::validate() const {
   requirePositive("PolarMoveOptions", "obstacle_threshold", obstacle_threshold);
   requirePositive("PolarMoveOptions", "timeout_factor", timeout_factor);
   requireNonNegative("PolarMoveOptions", "timeout_margin_s", timeout_margin_s);
+  requireNonNegative("PolarMoveOptions", "max_deflection_m", max_deflection_m);
+  requirePositive("PolarMoveOptions", "deflection_centre_half_width_rad", deflection_centre_half_width_rad);
 }
 
 PolarMove::PolarMove(const IrSectors& sectors, const PolarMoveOptions& options)
@@ -82,8 +84,9 @@ void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& mot
   origin_ = odom_pose.position();
   // Eq. 3 (corrected): the goal is P ⊕ p.
   target_ = applyMotion(odom_pose, motion);
-  start_s_ = t_s;
+  start_s_ = last_update_s_ = t_s;
   progress_m_ = 0.0;
+  deflected_m_ = 0.0;
   const double nominal_s = std::abs(wrapAngle(motion.turn_rad)) / options_.max_turn_speed_rad_per_s +
                            motion.distance_m / options_.drive_speed_m_per_s;
   timeout_s_ = options_.timeout_factor * nominal_s + options_.timeout_margin_s;
@@ -106,6 +109,8 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
   }
   sectors_.checkSize(ir);
   if (!running()) return {};
+  const double dt = std::max(0.0, t_s - last_update_s_);  // since the last update of this move
+  last_update_s_ = t_s;
   if (t_s - start_s_ > timeout_s_) {
     status_ = PolarMoveStatus::kTimedOut;
     return {};
@@ -127,8 +132,16 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
     return {};
   }
   if (sectors_.obstacleAhead(ir, options_.obstacle_threshold)) {
-    status_ = PolarMoveStatus::kBlocked;
-    return {};
+    const int side = deflectionSide(ir);
+    const double budget = options_.max_deflection_m - deflected_m_;
+    if (side == 0 || budget <= 0.0) {
+      status_ = PolarMoveStatus::kBlocked;
+      return {};
+    }
+    // Shift the line to the right (side +1) or left, as far as the drive speed goes in this step.
+    const double shift = std::min(budget, options_.drive_speed_m_per_s * dt);
+    origin_ -= static_cast<double>(side) * shift * Eigen::Vector2d(-u.y(), u.x());
+    deflected_m_ += shift;
   }
   const Eigen::Vector2d carrot = origin_ + (progress_m_ + options_.lookahead_m) * u;
   const Eigen::Vector2d to_carrot = carrot - odom_pose.position();
@@ -140,10 +153,26 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
   return {v, omega};
 }
 
+int PolarMove::deflectionSide(const IrReadings& ir) const {
+  if (options_.max_deflection_m <= 0.0) return 0;
+  bool left = false, right = false;
+  for (std::size_t i = 0; i < ir.size(); ++i) {
+    if (ir[i] <= options_.obstacle_threshold) continue;
+    const IrSector sector = sectors_.sectorOf(i);
+    if (sector != IrSector::kFrontLeft && sector != IrSector::kFrontRight) continue;
+    const double b = sectors_.bearingOf(i);
+    if (std::abs(b) < options_.deflection_centre_half_width_rad) return 0;  // straight ahead: blocked
+    (b > 0.0 ? left : right) = true;
+  }
+  if (left == right) return 0;  // both flanks (too narrow), or nothing in front
+  return left ? 1 : -1;
+}
+
 void parsePolarMoveOptions(const YamlReader& m, PolarMoveOptions* options) {
   options->drive_speed_m_per_s = m.positiveDouble("drive_speed_m_per_s", options->drive_speed_m_per_s);
   options->max_turn_speed_rad_per_s = m.positiveDouble("max_turn_speed_rad_per_s", options->max_turn_speed_rad_per_s);
   options->obstacle_threshold = m.positiveDouble("obstacle_threshold", options->obstacle_threshold);
+  options->max_deflection_m = m.nonNegativeDouble("max_deflection_m", options->max_deflection_m);
   m.finish();
 }
 

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/yaml_params.h"
 #include "view_graph_nav/motion/diff_drive.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
@@ -147,6 +148,23 @@ TEST(CombinedHomingOptions, ValidateNamesTheField) {
   o.avoidance.turn_speed_rad_per_s = std::numeric_limits<double>::quiet_NaN();
   expectRefused(o, "turn_speed_rad_per_s");
   EXPECT_THROW(CombinedHoming(kLayout, nullptr, CombinedHomingOptions{}, 1), InvalidArgument);
+}
+
+// The move section's max_deflection_m is for move goals (the move action, the planner's legs): the
+// trial's own steps keep stopping at an obstacle and handing over to the avoidance layer (Fig. 2).
+TEST(CombinedHoming, TheTrialsOwnStepsNeverSlideAside) {
+  const HomingControllerOptions o =
+      parseHomingControllerOptions(YamlReader(YAML::Load("{move: {max_deflection_m: 0.05}}"), "homing.yaml"));
+  EXPECT_DOUBLE_EQ(o.homing.move.max_deflection_m, 0.05);
+  CombinedHoming homing(kLayout, std::make_shared<ScriptedHoming>(std::vector<HomingEstimate>{HomingEstimate{}}),
+                        o.homing, 1);
+  EXPECT_EQ(homing.move().options().max_deflection_m, 0.0);
+  try {
+    parseHomingControllerOptions(YamlReader(YAML::Load("{move: {max_deflection_m: -0.01}}"), "homing.yaml"));
+    FAIL() << "a negative max_deflection_m accepted";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("max_deflection_m"), std::string::npos) << e.what();
+  }
 }
 
 TEST(ArcIncrementBetween, RecoversArcsExactly) {

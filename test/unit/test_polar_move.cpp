@@ -136,6 +136,87 @@ TEST(PolarMove, ObstacleInFrontDoesNotStopTheTurnButTheDrive) {
   EXPECT_EQ(other.status(), PolarMoveStatus::kDone);
 }
 
+// max_deflection_m: something seen by one front flank only (the ±45° sensors 1 and 4) shifts the line
+// away from it at the drive speed, up to the budget; the sensors looking ahead, both flanks at once or
+// the budget spent block as before, and with the default (0) any front reading blocks (the paper).
+TEST(PolarMove, AnObstacleOnOneFlankShiftsTheLineAsideUpToTheBudget) {
+  PolarMoveOptions o;
+  o.max_deflection_m = 0.04;
+  // A corner on the left between 3 and 8 cm ahead, reaching to 1.5 cm left of the line: the left flank
+  // sees it while the robot is less than 1.5 cm right of the line. The line moves at the drive speed and
+  // the robot follows it with the steering's lag, so it needs more line than the 1.5 cm it moves aside.
+  for (const int side : {1, -1}) {
+    PolarMoveOptions wide = o;
+    wide.max_deflection_m = 0.1;
+    PolarMove move(kSectors, wide);
+    auto corner = [&](const Pose2& pose, double progress) {
+      IrReadings ir = kClear;
+      if (progress > 0.03 && progress < 0.08 && side * pose.y > -0.015) ir[side > 0 ? 1 : 4] = 400;
+      return ir;
+    };
+    const MoveRun run = execute(&move, {0.0, 0.0, 0.0}, {0.0, 0.15}, corner);
+    EXPECT_EQ(move.status(), PolarMoveStatus::kDone) << side;
+    EXPECT_GT(move.deflected_m(), 0.01) << side;
+    EXPECT_LT(move.deflected_m(), wide.max_deflection_m) << side;
+    EXPECT_LT(side * run.pose.y, -0.01) << "passed on the side away from the corner";
+    EXPECT_NEAR(run.pose.x, 0.15, 0.01);
+  }
+  // Seen all along from 3 cm on: the line moves by the budget, then the move is blocked.
+  PolarMove wall(kSectors, o);
+  auto left_wall = [](const Pose2&, double progress) {
+    IrReadings ir = kClear;
+    if (progress > 0.03) ir[1] = 400;
+    return ir;
+  };
+  const MoveRun slid = execute(&wall, {0.0, 0.0, 0.0}, {0.0, 0.3}, left_wall);
+  EXPECT_EQ(wall.status(), PolarMoveStatus::kBlocked);
+  EXPECT_NEAR(wall.deflected_m(), o.max_deflection_m, 1e-12);
+  EXPECT_LT(slid.pose.y, 0.0);
+  EXPECT_LT(wall.progress_m(), 0.3);
+  // Straight ahead, or both flanks: blocked at once, not moved aside.
+  for (const std::vector<int>& sensors : {std::vector<int>{2}, std::vector<int>{3}, std::vector<int>{1, 4}}) {
+    PolarMove move(kSectors, o);
+    auto ahead = [&](const Pose2&, double progress) {
+      IrReadings ir = kClear;
+      if (progress > 0.03) {
+        for (int i : sensors) ir[i] = 400;
+      }
+      return ir;
+    };
+    execute(&move, {0.0, 0.0, 0.0}, {0.0, 0.15}, ahead);
+    EXPECT_EQ(move.status(), PolarMoveStatus::kBlocked) << sensors.size();
+    EXPECT_EQ(move.deflected_m(), 0.0) << sensors.size();
+  }
+  // The line moves at the drive speed from the first tick of the drive, not by the time the turn took.
+  PolarMove turned(kSectors, o);
+  IrReadings flank = kClear;
+  flank[1] = 400;
+  Pose2 pose{0.0, 0.0, 0.0};
+  turned.start(0.0, pose, {kPi / 2, 0.2});
+  int tick = 0;
+  for (; tick < 400 && turned.status() != PolarMoveStatus::kDriving; ++tick) {
+    const VelocityCommand c = turned.update(tick * kDt, pose, flank);
+    pose = integrateArc(pose, {c.v_m_per_s * kDt, c.omega_rad_per_s * kDt});
+  }
+  ASSERT_EQ(turned.status(), PolarMoveStatus::kDriving);
+  ASSERT_GT(tick, 10) << "the test needs a turn of several ticks";
+  EXPECT_GT(turned.deflected_m(), 0.0);
+  EXPECT_LE(turned.deflected_m(), o.drive_speed_m_per_s * kDt + 1e-12);
+  // The default: a flank reading blocks.
+  PolarMove paper(kSectors, {});
+  const MoveRun stopped = execute(&paper, {0.0, 0.0, 0.0}, {0.0, 0.15}, left_wall);
+  EXPECT_EQ(paper.status(), PolarMoveStatus::kBlocked);
+  EXPECT_EQ(paper.deflected_m(), 0.0);
+  EXPECT_FALSE(stopped.drove_forward_while_blocked);
+  o.max_deflection_m = -0.01;
+  try {
+    o.validate();
+    FAIL() << "a negative max_deflection_m accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_deflection_m"), std::string::npos) << e.what();
+  }
+}
+
 TEST(PolarMove, TimesOutWhenOdometryDoesNotMove) {
   PolarMove move(kSectors, {});
   const Pose2 stuck{0.0, 0.0, 0.0};

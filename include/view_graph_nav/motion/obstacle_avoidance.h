@@ -46,6 +46,8 @@ class IrSectors {
 
   std::size_t size() const { return sector_of_.size(); }
   IrSector sectorOf(std::size_t sensor) const { return sector_of_.at(sensor); }
+  // The sensor's bearing in base_link, wrapped to (-π, π].
+  double bearingOf(std::size_t sensor) const { return bearing_of_.at(sensor); }
   // Throws InvalidArgument when the readings do not match the sensor count.
   void checkSize(const IrReadings& ir) const;
   // The highest reading in a sector (0 when it has no sensor).
@@ -59,6 +61,7 @@ class IrSectors {
 
  private:
   std::vector<IrSector> sector_of_;
+  std::vector<double> bearing_of_;
 };
 
 struct ObstacleAvoidanceOptions {

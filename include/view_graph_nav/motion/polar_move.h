@@ -33,13 +33,21 @@ struct PolarMoveOptions {
   double obstacle_threshold = 150.0;  // raw IR counts in a front sector that stop the drive
   double timeout_factor = 2.5;        // timeout = factor · nominal duration + timeout_margin_s
   double timeout_margin_s = 3.0;
+  // > 0: while driving, an obstacle that only the front sensors of one flank see (bearing at least
+  // deflection_centre_half_width_rad off the heading, inside the front sector) shifts the line away from
+  // it instead of ending the move as blocked, at the drive speed and up to this far in all (the robot
+  // follows the line with the steering's lag, so it moves aside by less); the sensors looking ahead,
+  // both flanks at once or the budget spent still block. A leg aimed just beside an opening slides into
+  // it (0: off, the paper: any front reading blocks).
+  double max_deflection_m = 0.0;
+  double deflection_centre_half_width_rad = degToRad(20.0);
 
   // Throws InvalidArgument naming the first offending field.
   void validate() const;
 };
 
-// Reads a move section (drive_speed_m_per_s, max_turn_speed_rad_per_s, obstacle_threshold) over
-// *options; refuses other keys.
+// Reads a move section (drive_speed_m_per_s, max_turn_speed_rad_per_s, obstacle_threshold,
+// max_deflection_m) over *options; refuses other keys.
 void parsePolarMoveOptions(const YamlReader& r, PolarMoveOptions* options);
 
 enum class PolarMoveStatus {
@@ -89,6 +97,8 @@ class PolarMove {
   double progress_m() const { return progress_m_; }
   double remaining_m() const { return motion_.distance_m - progress_m_; }
   double timeout_s() const { return timeout_s_; }
+  // How far the line has been shifted aside so far (max_deflection_m), in all.
+  double deflected_m() const { return deflected_m_; }
 
   const PolarMoveOptions& options() const { return options_; }
 
@@ -102,6 +112,12 @@ class PolarMove {
   double start_s_ = 0.0;
   double timeout_s_ = 0.0;
   double progress_m_ = 0.0;
+  double deflected_m_ = 0.0;
+  double last_update_s_ = 0.0;
+
+  // Whether an obstacle ahead can be passed by shifting the line: +1 away from one on the left flank
+  // (to the right), -1 away from the right flank, 0 when it blocks.
+  int deflectionSide(const IrReadings& ir) const;
 };
 
 }  // namespace vgn
