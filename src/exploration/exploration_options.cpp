@@ -54,6 +54,7 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "localize_similarity", "a number in [-1, 1]", formatNumber(localize_similarity));
   }
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
+  requireAtLeast(kWhere, "max_lost_nodes", max_lost_nodes, 0);
   if (localize_choice != "similarity" && localize_choice != "nearest") {
     throwExpected(kWhere, "localize_choice", "similarity or nearest", "'" + localize_choice + "'");
   }
@@ -66,6 +67,7 @@ void ExplorationOptions::validate() const {
   if (!(std::abs(escape_turn_rad) <= kPi)) {
     throwExpected(kWhere, "escape_turn", "an angle in [-180, 180] degrees", formatNumber(radToDeg(escape_turn_rad)));
   }
+  requireAtLeast(kWhere, "escape_retry_turns", escape_retry_turns, 0);
   requireNonNegative(kWhere, "max_record_proximity", max_record_proximity);
   requireNonNegative(kWhere, "homing_position_stddev_m", homing_position_stddev_m);
   if (!(max_recalibration_turn_rad >= 0.0 && max_recalibration_turn_rad <= kPi)) {
@@ -118,12 +120,14 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.focus_base_radius_m = r.optionalDouble("focus_base_radius_m", o.focus_base_radius_m);
   o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
   o.max_localize_attempts = r.optionalInt("max_localize_attempts", o.max_localize_attempts);
+  o.max_lost_nodes = r.optionalInt("max_lost_nodes", o.max_lost_nodes);
   o.localize_choice = r.optionalString("localize_choice", o.localize_choice);
   o.optimize_every_nodes = r.optionalInt("optimize_every_nodes", o.optimize_every_nodes);
   o.optimize_method = r.optionalString("optimize_method", o.optimize_method);
   o.escape_distance_m = r.optionalDouble("escape_distance_m", o.escape_distance_m);
   o.escape_turn_rad = degToRad(r.optionalDouble("escape_turn_deg", radToDeg(o.escape_turn_rad)));
   o.max_escape_distance_m = r.optionalDouble("max_escape_distance_m", o.max_escape_distance_m);
+  o.escape_retry_turns = r.optionalInt("escape_retry_turns", o.escape_retry_turns);
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));

@@ -93,6 +93,7 @@ void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::
   chain_ = false;
   route_.clear();
   localize_attempts_ = 0;
+  lost_nodes_in_a_row_ = 0;
   refused_turn_variance_ = 0.0;
   avoidance_failures_in_a_row_ = 0;
   mapper_waits_ = 0;
@@ -404,6 +405,14 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
   pending_.type = ExplorationRequest::Type::kWait;  // consumed
   if (escape) {
     status_.current_node = -1;  // re-localise next
+    if (step == ExplorationStep::kRelocalize && result == MoveResult::kBlocked &&
+        escape_turns_ < options_.escape_retry_turns) {
+      ++escape_turns_;
+      ExplorationRequest r = escapeMove(pending_.move.distance_m, 0.5 * kPi);
+      r.description += " (blocked: turned " + std::to_string(90 * escape_turns_) + " deg in all)";
+      queued_ = r;
+      return;
+    }
     if (pending_.step == ExplorationStep::kReturn && leg_start_ >= 0) {
       queued_ = homeTo(leg_start_, ExplorationStep::kReturn, "return to " + nodeName(leg_start_) + " after an obstacle");
     }
@@ -534,17 +543,23 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
     // Forced off repeatedly by obstacles: first get clear a little (unwatched, the move stops at an
     // obstacle ahead), then re-localise from there; farther with each such trial in a row.
     ++avoidance_failures_in_a_row_;
-    ExplorationRequest r;
-    r.type = ExplorationRequest::Type::kMove;
-    r.move.turn_rad = options_.escape_turn_rad;
-    r.move.distance_m = std::min(options_.max_escape_distance_m,
-                                 options_.escape_distance_m * static_cast<double>(avoidance_failures_in_a_row_));
-    r.watch = false;
-    r.step = ExplorationStep::kRelocalize;
-    r.description = "escape: turn " + formatNumber(std::round(radToDeg(options_.escape_turn_rad))) + " deg, drive " +
-                    formatNumber(std::round(100 * r.move.distance_m)) + " cm";
-    queued_ = r;
+    escape_turns_ = 0;
+    queued_ = escapeMove(std::min(options_.max_escape_distance_m,
+                                  options_.escape_distance_m * static_cast<double>(avoidance_failures_in_a_row_)),
+                         options_.escape_turn_rad);
   }
+}
+
+ExplorationRequest ExplorationPlanner::escapeMove(double distance_m, double turn_rad) const {
+  ExplorationRequest r;
+  r.type = ExplorationRequest::Type::kMove;
+  r.move.turn_rad = turn_rad;
+  r.move.distance_m = distance_m;
+  r.watch = false;
+  r.step = ExplorationStep::kRelocalize;
+  r.description = "escape: turn " + formatNumber(std::round(radToDeg(turn_rad))) + " deg, drive " +
+                  formatNumber(std::round(100 * distance_m)) + " cm";
+  return r;
 }
 
 }  // namespace vgn

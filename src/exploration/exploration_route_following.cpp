@@ -19,7 +19,25 @@ using planner_detail::kCovarianceFloor;
 using planner_detail::nodeName;
 
 ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
-  if (localize_attempts_ >= options_.max_localize_attempts) return finish("lost");
+  if (localize_attempts_ >= options_.max_localize_attempts) {
+    // max_lost_nodes: map the place instead of giving up, linked by the path integrator since leg_start_.
+    if (lost_nodes_in_a_row_ < options_.max_lost_nodes && leg_start_ >= 0 && mapper_->graph().hasNode(leg_start_) &&
+        proximity_ <= options_.max_record_proximity && view.values.size() == leg_start_view_.values.size()) {
+      ++lost_nodes_in_a_row_;
+      ++status_.lost_nodes;
+      localize_attempts_ = 0;
+      avoidance_failures_in_a_row_ = 0;
+      failed_targets_.clear();
+      try {
+        recordNode(view);
+      } catch (const InvalidArgument& e) {
+        noteError(e);
+        return finish("lost");
+      }
+      return decideAtNode();
+    }
+    return finish("lost");
+  }
   if (localize_attempts_ == 0 && leg_start_ >= 0 && failed_targets_.count(leg_start_) == 0 &&
       mapper_->graph().hasNode(leg_start_)) {
     // First back to the node the robot last stood at: the way there is the one it has just driven.

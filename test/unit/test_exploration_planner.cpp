@@ -512,6 +512,80 @@ TEST_F(Planner, FailedTrialMarksTheEdgeAndALostRobotEndsWithAReason) {
   EXPECT_TRUE(p.status().finished);
 }
 
+// max_lost_nodes: once max_localize_attempts trials have failed, a robot clear of obstacles records a
+// node where it stands — linked to the node it last stood at by the odometry since — and explores on;
+// without a homing success in between, the next time it ends `lost` after all.
+TEST_F(Planner, ALostRobotClearOfObstaclesMapsWhereItStandsAndExploresOn) {
+  ExplorationOptions o = testOptions();
+  o.max_lost_nodes = 1;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  const Pose2 at_one = recordNodeOne(&p, &t, o);
+  ExplorationRequest r = p.next(t, view(1));  // the leg from node 1 (turned by β)
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  const Pose2 turned = turnInPlace(&p, &t, at_one, r.move.turn_rad);
+  const Pose2 away = driveStraight(&p, &t, turned, 0.2);
+  p.onMoveFinished(t, MoveResult::kStopped, view(4));  // paused mid-leg: off the map
+  auto failAll = [&](int kind) {
+    int trials = 0;
+    for (;;) {
+      r = p.next(t, view(kind));
+      if (r.type != ExplorationRequest::Type::kHome) break;
+      ++trials;
+      p.onHomeFinished(t, {false, 0.0, "too_many_iterations"}, view(kind));
+      if (trials > o.max_localize_attempts) break;
+    }
+    return trials;
+  };
+  EXPECT_EQ(failAll(4), o.max_localize_attempts);
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+  EXPECT_TRUE(r.watch) << "route learning from the new node";
+  EXPECT_EQ(p.status().lost_nodes, 1);
+  ASSERT_EQ(graph_mapper.graph().nodeCount(), 3);
+  EXPECT_EQ(p.status().current_node, 2);
+  ASSERT_NE(graph_mapper.graph().findEdge(1, 2), nullptr) << "linked to the node the robot last stood at";
+  const Eigen::Vector2d leg = graph_mapper.graph().node(2).pose.position() - graph_mapper.graph().node(1).pose.position();
+  EXPECT_NEAR(leg.norm(), 0.2, 0.02) << "by the odometry since node 1";
+  EXPECT_NEAR(graph_mapper.graph().node(2).pose.x, away.x, 0.02);
+  EXPECT_FALSE(p.status().finished);
+  // Lost again before any homing success: `lost`.
+  driveStraight(&p, &t, away, 0.15);
+  p.onMoveFinished(t, MoveResult::kStopped, view(5));
+  EXPECT_EQ(failAll(5), o.max_localize_attempts);
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+  EXPECT_EQ(r.end_reason, "lost");
+  EXPECT_EQ(p.status().lost_nodes, 1);
+  EXPECT_EQ(graph_mapper.graph().nodeCount(), 3);
+  o.max_lost_nodes = -1;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+}
+
+// ... but not next to an obstacle (max_record_proximity): a node there could not be homed to.
+TEST(PlannerLostNodes, NoNodeIsRecordedWhereAnObstacleIsWithinReach) {
+  GraphMapper graph_mapper;
+  InProcessMapper mapper{&graph_mapper};
+  ExplorationOptions o = testOptions();
+  o.max_lost_nodes = 3;
+  o.max_localize_attempts = 2;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  recordNodeOne(&p, &t, o);
+  ExplorationRequest r = p.next(t, view(1));
+  driveStraight(&p, &t, {o.max_node_distance_m, 0.0, o.turn_after_node_rad}, 0.2);
+  p.onMoveFinished(t, MoveResult::kStopped, view(4));
+  p.onProximity(std::vector<std::uint16_t>(8, static_cast<std::uint16_t>(o.max_record_proximity + 1)));
+  for (int trial = 0; trial < o.max_localize_attempts; ++trial) {
+    r = p.next(t, view(4));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << r.description;
+    p.onHomeFinished(t, {false, 0.0, "too_many_iterations"}, view(4));
+  }
+  r = p.next(t, view(4));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+  EXPECT_EQ(r.end_reason, "lost");
+  EXPECT_EQ(p.status().lost_nodes, 0);
+  EXPECT_EQ(graph_mapper.graph().nodeCount(), 2);
+}
+
 // The loop of SimilarViewInTheFocusRegionClosesALoopAndRecalibrates: nodes 0, 1, 2 by route learning,
 // then back towards node 0, whose view stops the leg; returns the robot's map heading before the trial
 // ends (its prior).
@@ -771,6 +845,52 @@ TEST_F(Planner, RepeatedAvoidanceIsFollowedByAnEscapeMoveBeforeRelocalising) {
   EXPECT_EQ(r.type, ExplorationRequest::Type::kHome);
   EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
   EXPECT_NE(r.node, 1) << "the node just failed is not the next target";
+}
+
+// escape_retry_turns: an escape that an obstacle blocks turns 90° further and drives again (the same
+// distance), up to the limit; then, or once one gets clear, the robot re-localises.
+TEST_F(Planner, ABlockedEscapeTurnsAQuarterFurtherUpToItsLimit) {
+  ExplorationOptions o = testOptions();
+  o.escape_retry_turns = 2;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  recordNodeOne(&p, &t, o);
+  p.next(t, view(1));
+  driveStraight(&p, &t, {o.max_node_distance_m, 0.0, o.turn_after_node_rad}, 0.1);
+  p.onMoveFinished(t, MoveResult::kStopped, view(1));
+  ExplorationRequest r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  p.onHomeFinished(t, {false, 0.0, "repeated_avoidance"}, view(1));
+  r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  EXPECT_EQ(r.move.turn_rad, o.escape_turn_rad);
+  const double distance = r.move.distance_m;
+  for (int turn = 1; turn <= o.escape_retry_turns; ++turn) {
+    p.onMoveFinished(t, MoveResult::kBlocked, view(1));
+    r = p.next(t, view(1));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kMove) << turn;
+    EXPECT_FALSE(r.watch);
+    EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+    EXPECT_NEAR(r.move.turn_rad, 0.5 * kPi, 1e-12) << "a quarter further than the blocked one";
+    EXPECT_DOUBLE_EQ(r.move.distance_m, distance);
+  }
+  p.onMoveFinished(t, MoveResult::kBlocked, view(1));
+  r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome) << "the limit reached: re-localise from here";
+  EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+  // The next escape starts its own count, and one that gets clear is not turned.
+  p.onHomeFinished(t, {false, 0.0, "repeated_avoidance"}, view(1));
+  r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(1));
+  r = p.next(t, view(1));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+  EXPECT_NEAR(r.move.turn_rad, 0.5 * kPi, 1e-12);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));
+  r = p.next(t, view(1));
+  EXPECT_EQ(r.type, ExplorationRequest::Type::kHome);
+  o.escape_retry_turns = -1;
+  EXPECT_THROW(o.validate(), InvalidArgument);
 }
 
 // A robot in a pocket behind an obstacle: every trial runs into it. Each escape in a row drives farther

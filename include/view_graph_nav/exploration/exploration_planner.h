@@ -91,6 +91,13 @@ struct ExplorationOptions {
   // estimate).
   double localize_similarity = 0.85;
   int max_localize_attempts = 6;
+  // Extends the paper (0 = off): when max_localize_attempts trials have failed and no obstacle is
+  // within max_record_proximity, record a node where the robot stands — linked to the node it last
+  // stood at by the odometry since, with that path's covariance — and explore on from it, instead of
+  // ending `lost`; at most this many times without a homing success between them. A robot that slipped
+  // through an opening into unmapped space, whose every trial back runs into the obstacle between,
+  // then maps that space (the relation is the path integrator's, as every leg's is).
+  int max_lost_nodes = 0;
   // Of the candidates at least localize_similarity alike: "similarity" homes to the most similar one,
   // "nearest" to the one nearest to the pose estimate (in a wide region the most similar view may be a
   // look-alike a metre away, beyond the homing's catchment; similarity falls with distance anyway).
@@ -105,6 +112,9 @@ struct ExplorationOptions {
   // runs into it, gets out of the pocket instead of using up its re-localisation attempts there.
   // Equal to escape_distance_m: always that far.
   double max_escape_distance_m = 0.32;
+  // An escape that an obstacle blocks turns a further 90° counter-clockwise and drives again, up to this
+  // many times (0: off): a robot in a corner faces each way once before it re-localises from there.
+  int escape_retry_turns = 0;
   double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
@@ -203,6 +213,7 @@ struct ExplorationStatus {
   int refused_calls = 0;  // mapper calls refused or unanswered (logged by the caller)
   int implausible_recalibrations = 0;  // homing successes refused by max_recalibration_turn
   int anchor_loops = 0;  // loops homed for max_extension_heading_stddev before an extension
+  int lost_nodes = 0;    // nodes recorded where re-localisation gave up (max_lost_nodes)
   NodeId current_node = -1;  // where the robot stands, −1 while between nodes
   NodeId target_node = -1;
   ExplorationStep step = ExplorationStep::kNone;
@@ -280,6 +291,8 @@ class ExplorationPlanner {
   ExplorationRequest relocalize(const Snapshot& view);
   // The bypass of a blocked leg (max_bypass_steps): the step aside (lateral) or the drive on along the leg.
   ExplorationRequest bypassMove(bool lateral, ExplorationStep step);
+  // The move that gets the robot clear after a trial ended by repeated avoidance (unwatched).
+  ExplorationRequest escapeMove(double distance_m, double turn_rad) const;
   // Plans the route to `target` and returns its first hop (or the step itself when already there); a
   // default request (kFinished, not issued) when the target is unreachable.
   ExplorationRequest followRouteTo(NodeId target, ExplorationStep step, NodeId other = -1);
@@ -378,6 +391,8 @@ class ExplorationPlanner {
   bool chain_ = false;           // route learning: the next leg turns by β from the node just recorded
   double chain_heading_map_rad_ = 0.0;
   int localize_attempts_ = 0;
+  int lost_nodes_in_a_row_ = 0;  // max_lost_nodes: since the last homing success
+  int escape_turns_ = 0;         // escape_retry_turns: of the escape under way
   int avoidance_failures_in_a_row_ = 0;  // trials ended by repeated avoidance since the last success
   std::vector<NodeId> route_;    // remaining route (current node first)
   ExplorationStep route_step_ = ExplorationStep::kNone;
