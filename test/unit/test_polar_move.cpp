@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -47,6 +48,17 @@ MoveRun execute(PolarMove* move, const Pose2& start, const PolarMotion& motion, 
 }
 
 auto clear = [](const Pose2&, double) { return kClear; };
+
+// Readings of 400 on `sensors` once the move has driven more than `from_m` along its line.
+auto seenFrom(std::vector<int> sensors, double from_m) {
+  return [sensors, from_m](const Pose2&, double progress) {
+    IrReadings ir = kClear;
+    if (progress > from_m) {
+      for (int i : sensors) ir[i] = 400;
+    }
+    return ir;
+  };
+}
 
 TEST(PolarMoveOptions, ValidateNamesTheField) {
   PolarMoveOptions o;
@@ -104,12 +116,7 @@ TEST(PolarMove, StopsEarlyOnAnObstacleAhead) {
   // The obstacle appears on the front-right sensor once 4 cm are driven.
   // (The readings are taken before each update, from the previous tick's progress, so the robot may
   // cover two ticks at cruising speed beyond 4 cm.)
-  auto ir_at = [](const Pose2&, double progress) {
-    IrReadings ir = kClear;
-    if (progress > 0.04) ir[3] = 400;
-    return ir;
-  };
-  const MoveRun run = execute(&move, {0.0, 0.0, 0.0}, {0.3, 0.10}, ir_at);
+  const MoveRun run = execute(&move, {0.0, 0.0, 0.0}, {0.3, 0.10}, seenFrom({3}, 0.04));
   EXPECT_EQ(move.status(), PolarMoveStatus::kBlocked);
   EXPECT_GT(move.progress_m(), 0.04);
   EXPECT_LT(move.progress_m(), 0.04 + 2 * move.options().drive_speed_m_per_s * kDt + 1e-9);
@@ -163,11 +170,7 @@ TEST(PolarMove, AnObstacleOnOneFlankShiftsTheLineAsideUpToTheBudget) {
   }
   // Seen all along from 3 cm on: the line moves by the budget, then the move is blocked.
   PolarMove wall(kSectors, o);
-  auto left_wall = [](const Pose2&, double progress) {
-    IrReadings ir = kClear;
-    if (progress > 0.03) ir[1] = 400;
-    return ir;
-  };
+  const auto left_wall = seenFrom({1}, 0.03);
   const MoveRun slid = execute(&wall, {0.0, 0.0, 0.0}, {0.0, 0.3}, left_wall);
   EXPECT_EQ(wall.status(), PolarMoveStatus::kBlocked);
   EXPECT_NEAR(wall.deflected_m(), o.max_deflection_m, 1e-12);
@@ -176,14 +179,7 @@ TEST(PolarMove, AnObstacleOnOneFlankShiftsTheLineAsideUpToTheBudget) {
   // Straight ahead, or both flanks: blocked at once, not moved aside.
   for (const std::vector<int>& sensors : {std::vector<int>{2}, std::vector<int>{3}, std::vector<int>{1, 4}}) {
     PolarMove move(kSectors, o);
-    auto ahead = [&](const Pose2&, double progress) {
-      IrReadings ir = kClear;
-      if (progress > 0.03) {
-        for (int i : sensors) ir[i] = 400;
-      }
-      return ir;
-    };
-    execute(&move, {0.0, 0.0, 0.0}, {0.0, 0.15}, ahead);
+    execute(&move, {0.0, 0.0, 0.0}, {0.0, 0.15}, seenFrom(sensors, 0.03));
     EXPECT_EQ(move.status(), PolarMoveStatus::kBlocked) << sensors.size();
     EXPECT_EQ(move.deflected_m(), 0.0) << sensors.size();
   }
