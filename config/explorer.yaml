@@ -56,12 +56,14 @@ planner:
   # re-localisation
   localize_similarity: 0.85
   max_localize_attempts: 6         # one homing trial each; the region's radius doubles every attempt
+  max_lost_nodes: 3                # attempts used up, no obstacle within max_record_proximity: record a node here, linked by the odometry since the last node, and explore on, this many times without a homing success between (0: off: `lost`, the paper)
   localize_choice: nearest         # of the candidates above localize_similarity: the nearest to the estimate, or the most similar (similarity)
   optimize_every_nodes: 10         # batch optimisation of the whole graph every this many nodes (0: relaxation only)
   optimize_method: se2
   escape_distance_m: 0.08          # after a trial ended by repeated avoidance: turn by escape_turn_deg, drive this far
   escape_turn_deg: 0.0             # 0: drive on (the trial's last avoidance episode left the robot facing open space); 180: turn round
   max_escape_distance_m: 0.32      # each further such trial in a row drives escape_distance_m farther, up to this
+  escape_retry_turns: 3            # an escape blocked by an obstacle turns 90 deg further and drives again, this many times (0: off)
   max_record_proximity: 60.0       # raw IR counts above which no node is recorded (keeps nodes clear of obstacles)
   # route following (exploration steps drawn at a node that cannot be extended)
   retry_failed_edges: true         # no extendable node left over traversable edges: route over failed edges too before the straight line; a success there restores the edge (false: off, the paper)

@@ -26,6 +26,7 @@ move:
   drive_speed_m_per_s: 0.04
   max_turn_speed_rad_per_s: 1.5
   obstacle_threshold: 150.0  # raw IR counts in a front sector that stop a drive
+  max_deflection_m: 0.04      # move goals: an obstacle on one front flank only shifts the line aside, up to this far, before it blocks (homing trials' steps never; 0: off, the paper; README)
 avoidance:
   trigger_threshold: 150.0
   clear_threshold: 60.0
