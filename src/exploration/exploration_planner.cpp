@@ -413,7 +413,7 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       queued_ = r;
       return;
     }
-    if (pending_.step == ExplorationStep::kReturn && leg_start_ >= 0) {
+    if (step == ExplorationStep::kReturn && leg_start_ >= 0) {
       queued_ = homeTo(leg_start_, ExplorationStep::kReturn, "return to " + nodeName(leg_start_) + " after an obstacle");
     }
     return;

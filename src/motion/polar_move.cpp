@@ -132,9 +132,9 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
     return {};
   }
   if (sectors_.obstacleAhead(ir, options_.obstacle_threshold)) {
-    const int side = deflectionSide(ir);
-    const double budget = options_.max_deflection_m - deflected_m_;
-    if (side == 0 || budget <= 0.0) {
+    const double budget = options_.max_deflection_m - deflected_m_;  // none when off (0)
+    const int side = budget > 0.0 ? deflectionSide(ir) : 0;
+    if (side == 0) {
       status_ = PolarMoveStatus::kBlocked;
       return {};
     }
@@ -154,7 +154,6 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
 }
 
 int PolarMove::deflectionSide(const IrReadings& ir) const {
-  if (options_.max_deflection_m <= 0.0) return 0;
   bool left = false, right = false;
   for (std::size_t i = 0; i < ir.size(); ++i) {
     if (ir[i] <= options_.obstacle_threshold) continue;
