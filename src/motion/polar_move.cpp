@@ -87,6 +87,8 @@ void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& mot
   start_s_ = last_update_s_ = t_s;
   progress_m_ = 0.0;
   deflected_m_ = 0.0;
+  updates_ = 0;
+  longest_update_gap_s_ = turn_duration_s_ = 0.0;
   const double nominal_s = std::abs(wrapAngle(motion.turn_rad)) / options_.max_turn_speed_rad_per_s +
                            motion.distance_m / options_.drive_speed_m_per_s;
   timeout_s_ = options_.timeout_factor * nominal_s + options_.timeout_margin_s;
@@ -111,11 +113,14 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
   if (!running()) return {};
   const double dt = std::max(0.0, t_s - last_update_s_);  // since the last update of this move
   last_update_s_ = t_s;
+  ++updates_;
+  longest_update_gap_s_ = std::max(longest_update_gap_s_, dt);
   if (t_s - start_s_ > timeout_s_) {
     status_ = PolarMoveStatus::kTimedOut;
     return {};
   }
   if (status_ == PolarMoveStatus::kTurning) {
+    turn_duration_s_ = t_s - start_s_;
     const double error = wrapAngle(target_.theta - odom_pose.theta);
     if (std::abs(error) > options_.heading_tolerance_rad) {
       return {0.0, clampedProportional(error, options_.turn_gain_per_s, options_.min_turn_speed_rad_per_s,

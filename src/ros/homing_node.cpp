@@ -1,5 +1,6 @@
 #include "view_graph_nav/ros/homing_node.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <geometry_msgs/Twist.h>
@@ -55,6 +56,7 @@ void HomingNode::onOdometry(const nav_msgs::Odometry& msg) {
     return;
   }
   odom_pose_ = p;
+  odom_stamp_s_ = msg.header.stamp.toSec();
   have_odom_ = true;
 }
 
@@ -208,6 +210,7 @@ void HomingNode::onMoveGoal() {
   move_->start(now, odom_pose_, {goal->turn_rad, goal->distance_m});
   move_relative_.reset();
   move_last_odom_ = odom_pose_;
+  move_max_odom_age_s_ = 0.0;
   active_ = Active::kMove;
 }
 
@@ -270,12 +273,18 @@ void HomingNode::onControl(const ros::TimerEvent&) {
     if (active_ == Active::kMove && move_server_.isActive()) {
       move_relative_.addIncrement(arcIncrementBetween(move_last_odom_, odom_pose_));
       move_last_odom_ = odom_pose_;
+      const bool was_turning = move_->status() == PolarMoveStatus::kTurning;
+      move_max_odom_age_s_ = std::max(move_max_odom_age_s_, now - odom_stamp_s_);
       const VelocityCommand cmd = move_->update(now, odom_pose_, ir_);
       if (move_->finished()) {
         const PolarMoveStatus st = move_->status();
-        if (st == PolarMoveStatus::kTimedOut) {  // for the diagnosis of a slow move (issue 11)
-          ROS_WARN("homing: move timed out after its %.1f s (sim) with %.3f m to go; odometry pose (%.3f, %.3f, %.3f)",
-                   move_->timeout_s(), move_->remaining_m(), odom_pose_.x, odom_pose_.y, odom_pose_.theta);
+        if (st == PolarMoveStatus::kTimedOut) {  // where the time went, for the diagnosis of a slow move
+          ROS_WARN("homing: move timed out after its %.1f s (sim) while %s, with %.3f m to go; odometry pose "
+                   "(%.3f, %.3f, %.3f); turned for %.2f s; %d control steps, longest gap %.2f s; odometry up to "
+                   "%.2f s old; line shifted %.3f m",
+                   move_->timeout_s(), was_turning ? "turning" : "driving", move_->remaining_m(), odom_pose_.x,
+                   odom_pose_.y, odom_pose_.theta, move_->turn_duration_s(), move_->updates(),
+                   move_->longest_update_gap_s(), move_max_odom_age_s_, move_->deflected_m());
         }
         finishMove(st == PolarMoveStatus::kDone, st == PolarMoveStatus::kBlocked,
                    st == PolarMoveStatus::kDone      ? "done"

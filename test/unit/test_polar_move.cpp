@@ -225,6 +225,35 @@ TEST(PolarMove, TimesOutWhenOdometryDoesNotMove) {
   EXPECT_NEAR(ticks * kDt, timeout, kDt + 1e-9);
 }
 
+// Where a move's time went (the homing node's warning when one times out): control steps, the longest
+// gap between them, and how long the turn took.
+TEST(PolarMove, CountsItsStepsTheLongestGapAndTheTurnsDuration) {
+  PolarMove move(kSectors, {});
+  const Pose2 start{0.0, 0.0, 0.0};
+  const MoveRun run = execute(&move, start, {kPi / 2, 0.05}, clear);
+  ASSERT_EQ(move.status(), PolarMoveStatus::kDone);
+  EXPECT_EQ(move.updates(), run.ticks);
+  EXPECT_NEAR(move.longest_update_gap_s(), kDt, 1e-12);  // the first step at t = 0 has no gap
+  // The turn of 90° at up to 1.5 rad/s, slower near the end: longer than at full speed, and done
+  // before the drive's 1.25 s at the cruising speed.
+  EXPECT_GT(move.turn_duration_s(), (kPi / 2) / move.options().max_turn_speed_rad_per_s);
+  EXPECT_LT(move.turn_duration_s(), run.t - 0.05 / move.options().drive_speed_m_per_s);
+
+  // A controller that was not scheduled for 3 s: the gap is reported, and the turn's time includes it.
+  move.start(0.0, start, {1.0, 0.05});
+  move.update(0.0, start, kClear);
+  move.update(3.0, start, kClear);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kTurning);
+  EXPECT_EQ(move.updates(), 2);
+  EXPECT_NEAR(move.longest_update_gap_s(), 3.0, 1e-12);
+  EXPECT_NEAR(move.turn_duration_s(), 3.0, 1e-12);
+  // A new move starts its own counts.
+  move.start(5.0, start, {0.0, 0.05});
+  EXPECT_EQ(move.updates(), 0);
+  EXPECT_EQ(move.longest_update_gap_s(), 0.0);
+  EXPECT_EQ(move.turn_duration_s(), 0.0);
+}
+
 TEST(PolarMove, StartTowardsAGoal) {
   PolarMove move(kSectors, {});
   const Pose2 start{1.0, 1.0, -0.5};

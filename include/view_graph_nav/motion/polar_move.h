@@ -99,6 +99,12 @@ class PolarMove {
   double timeout_s() const { return timeout_s_; }
   // How far the line has been shifted aside so far (max_deflection_m), in all.
   double deflected_m() const { return deflected_m_; }
+  // Where the move's time went, for the diagnosis of one that timed out: control steps so far, the
+  // longest time between two of them (or from the start to the first), and how long the turn took
+  // (until the heading was within tolerance; so far, while still turning).
+  int updates() const { return updates_; }
+  double longest_update_gap_s() const { return longest_update_gap_s_; }
+  double turn_duration_s() const { return turn_duration_s_; }
 
   const PolarMoveOptions& options() const { return options_; }
 
@@ -114,6 +120,9 @@ class PolarMove {
   double progress_m_ = 0.0;
   double deflected_m_ = 0.0;
   double last_update_s_ = 0.0;
+  int updates_ = 0;
+  double longest_update_gap_s_ = 0.0;
+  double turn_duration_s_ = 0.0;
 
   // Whether an obstacle ahead can be passed by shifting the line: +1 away from one on the left flank
   // (to the right), -1 away from the right flank, 0 when it blocks.

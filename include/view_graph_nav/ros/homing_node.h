@@ -48,6 +48,7 @@ class HomingNode {
   std::unique_ptr<PolarMove> move_;
   PathIntegrator move_relative_;
   Pose2 move_last_odom_;
+  double move_max_odom_age_s_ = 0.0;  // the oldest odometry a step of the current move used (sim time)
 
   ros::NodeHandle nh_;
   ros::Publisher cmd_pub_;
@@ -60,6 +61,7 @@ class HomingNode {
 
   bool have_odom_ = false;
   Pose2 odom_pose_;
+  double odom_stamp_s_ = 0.0;
   bool have_ir_ = false;
   IrReadings ir_;
   bool have_snapshot_ = false;
