@@ -26,6 +26,7 @@
 
   <node pkg="view_graph_nav" type="explorer" name="explorer" output="screen">
     <rosparam file="$(find view_graph_nav)/config/explorer.yaml" command="load"/>
+    <param name="robot_file" value="$(find view_graph_nav)/config/robot.yaml"/>
     <rosparam file="$(find view_graph_nav)/config/odometry.yaml" command="load" ns="motion_model"/>
     <param name="seed" value="$(eval int(arg('seed')) + 3)"/>
   </node>

@@ -78,6 +78,7 @@ ExplorationRecord runExploration(const Arena& arena, const RobotDescription& rob
   Simulation& sim = rig.sim;
   GraphMapper& mapper = rig.mapper;
   ExplorationPlanner planner(options.planner, &rig.client, rng.childSeed());
+  planner.setIrBearings(irBearings(robot.ir));
 
   ExplorationRecord record;
   record.arena = arena;

@@ -114,6 +114,7 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   status_.current_node = node;
   localize_attempts_ = 0;
   lost_nodes_in_a_row_ = 0;
+  clearance_moves_ = 0;
   refused_turn_variance_ = 0.0;  // re-anchored at a node
   avoidance_failures_in_a_row_ = 0;
   failed_targets_.clear();

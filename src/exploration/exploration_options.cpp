@@ -55,6 +55,7 @@ void ExplorationOptions::validate() const {
   }
   requireAtLeast(kWhere, "max_localize_attempts", max_localize_attempts, 1);
   requireAtLeast(kWhere, "max_lost_nodes", max_lost_nodes, 0);
+  requireAtLeast(kWhere, "max_clearance_moves", max_clearance_moves, 0);
   if (localize_choice != "similarity" && localize_choice != "nearest") {
     throwExpected(kWhere, "localize_choice", "similarity or nearest", "'" + localize_choice + "'");
   }
@@ -121,6 +122,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.localize_similarity = r.optionalDouble("localize_similarity", o.localize_similarity);
   o.max_localize_attempts = r.optionalInt("max_localize_attempts", o.max_localize_attempts);
   o.max_lost_nodes = r.optionalInt("max_lost_nodes", o.max_lost_nodes);
+  o.max_clearance_moves = r.optionalInt("max_clearance_moves", o.max_clearance_moves);
   o.localize_choice = r.optionalString("localize_choice", o.localize_choice);
   o.optimize_every_nodes = r.optionalInt("optimize_every_nodes", o.optimize_every_nodes);
   o.optimize_method = r.optionalString("optimize_method", o.optimize_method);

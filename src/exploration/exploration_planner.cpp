@@ -94,6 +94,7 @@ void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::
   route_.clear();
   localize_attempts_ = 0;
   lost_nodes_in_a_row_ = 0;
+  clearance_moves_ = 0;
   refused_turn_variance_ = 0.0;
   avoidance_failures_in_a_row_ = 0;
   mapper_waits_ = 0;
@@ -335,6 +336,27 @@ ExplorationRequest ExplorationPlanner::homeTo(NodeId node, ExplorationStep step,
 void ExplorationPlanner::onProximity(const std::vector<std::uint16_t>& ir) {
   proximity_ = 0.0;
   for (std::uint16_t v : ir) proximity_ = std::max(proximity_, static_cast<double>(v));
+  ir_ = ir;
+}
+
+void ExplorationPlanner::setIrBearings(std::vector<double> bearings_rad) {
+  for (std::size_t i = 0; i < bearings_rad.size(); ++i) {
+    if (!std::isfinite(bearings_rad[i])) {
+      throw InvalidArgument("ExplorationPlanner::setIrBearings: bearing of sensor " + std::to_string(i) +
+                            " is not finite");
+    }
+  }
+  ir_bearings_rad_ = std::move(bearings_rad);
+}
+
+std::optional<double> ExplorationPlanner::turnAwayFromObstacles() const {
+  if (ir_bearings_rad_.empty() || ir_.size() != ir_bearings_rad_.size()) return std::nullopt;
+  Eigen::Vector2d seen = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < ir_.size(); ++i) {
+    seen += static_cast<double>(ir_[i]) * Eigen::Vector2d(std::cos(ir_bearings_rad_[i]), std::sin(ir_bearings_rad_[i]));
+  }
+  if (seen.norm() <= 0.0) return std::nullopt;
+  return std::atan2(-seen.y(), -seen.x());
 }
 
 bool ExplorationPlanner::onView(double /*t_s*/, const Snapshot& view) {

@@ -21,10 +21,13 @@ using planner_detail::nodeName;
 ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
   if (localize_attempts_ >= options_.max_localize_attempts) {
     // max_lost_nodes: map the place instead of giving up, linked by the path integrator since leg_start_.
-    if (lost_nodes_in_a_row_ < options_.max_lost_nodes && leg_start_ >= 0 && mapper_->graph().hasNode(leg_start_) &&
-        proximity_ <= options_.max_record_proximity && view.values.size() == leg_start_view_.values.size()) {
+    const bool may_record = lost_nodes_in_a_row_ < options_.max_lost_nodes && leg_start_ >= 0 &&
+                            mapper_->graph().hasNode(leg_start_) &&
+                            view.values.size() == leg_start_view_.values.size();
+    if (may_record && proximity_ <= options_.max_record_proximity) {
       ++lost_nodes_in_a_row_;
       ++status_.lost_nodes;
+      clearance_moves_ = 0;
       localize_attempts_ = 0;
       avoidance_failures_in_a_row_ = 0;
       failed_targets_.clear();
@@ -35,6 +38,17 @@ ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
         return finish("lost");
       }
       return decideAtNode();
+    }
+    // max_clearance_moves: an obstacle within reach keeps the node from being recorded; get away from it.
+    if (may_record && clearance_moves_ < options_.max_clearance_moves) {
+      if (const std::optional<double> away = turnAwayFromObstacles()) {
+        ++clearance_moves_;
+        escape_turns_ = 0;
+        ExplorationRequest r = escapeMove(options_.escape_distance_m, *away);
+        r.description = "clearance " + std::to_string(clearance_moves_) + " (an obstacle within reach, IR " +
+                        formatNumber(std::round(proximity_)) + "): " + r.description.substr(r.description.find("turn"));
+        return issue(r);
+      }
     }
     return finish("lost");
   }

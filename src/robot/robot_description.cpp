@@ -68,6 +68,13 @@ void EncoderOptions::validate() const {
   }
 }
 
+std::vector<double> irBearings(const IrOptions& ir) {
+  std::vector<double> out;
+  out.reserve(ir.sensors.size());
+  for (const IrSensorPlacement& s : ir.sensors) out.push_back(s.bearing_rad);
+  return out;
+}
+
 std::vector<IrSensorPlacement> IrOptions::defaultKheperaLayout() {
   // Notes §7: (x mm, y mm, bearing deg), counter-clockwise from the left side to the rear.
   const double table[8][3] = {{10, 24, 90},   {19, 17, 45},   {25, 6, 0},      {25, -6, 0},

@@ -10,6 +10,7 @@
 #include <visualization_msgs/Marker.h>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/ros/conversions.h"
 
 namespace vgn {
@@ -60,6 +61,7 @@ ExplorerNode::ExplorerNode(const ExplorerNodeOptions& options, ros::NodeHandle n
       move_(nh, "move", true),
       home_(nh, "home", true),
       follower_(options.routes, &mapper_) {
+  planner_.setIrBearings(irBearings(options.robot_file.empty() ? IrOptions{} : loadRobotDescription(options.robot_file).ir));
   odom_sub_ = nh_.subscribe("odom", 200, &ExplorerNode::onOdometry, this);
   snapshot_sub_ = nh_.subscribe("snapshot", 5, &ExplorerNode::onSnapshot, this);
   ir_sub_ = nh_.subscribe("ir", 10, &ExplorerNode::onIr, this);

@@ -13,6 +13,7 @@ ExplorerNodeOptions parseExplorerNodeOptions(const YAML::Node& node, const std::
   if (r.has("routes")) o.routes = parseRoutePlannerOptions(r.child("routes"));
   if (r.has("motion_model")) parseMotionModelSection(r.child("motion_model"), &o.planner.relative_integrator);
   o.seed = r.seed("seed", o.seed);
+  o.robot_file = r.optionalString("robot_file", o.robot_file);
   o.settle_s = r.nonNegativeDouble("settle_s", o.settle_s);
   o.move_timeout_s = r.positiveDouble("move_timeout_s", o.move_timeout_s);
   o.home_timeout_s = r.positiveDouble("home_timeout_s", o.home_timeout_s);

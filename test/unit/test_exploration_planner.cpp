@@ -1,10 +1,12 @@
 #include "view_graph_nav/exploration/exploration_planner.h"
 
 #include <cmath>
+#include <memory>
 
 #include <gtest/gtest.h>
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
 namespace vgn {
@@ -584,6 +586,96 @@ TEST(PlannerLostNodes, NoNodeIsRecordedWhereAnObstacleIsWithinReach) {
   EXPECT_EQ(r.end_reason, "lost");
   EXPECT_EQ(p.status().lost_nodes, 0);
   EXPECT_EQ(graph_mapper.graph().nodeCount(), 2);
+}
+
+// max_clearance_moves: where an obstacle within reach keeps the lost node from being recorded, the robot
+// first turns away from what its IR sensors see and drives escape_distance_m, up to that many times.
+TEST(PlannerLostNodes, AnObstacleWithinReachIsLeftFirstThenThePlaceIsMapped) {
+  const std::vector<double> bearings = irBearings(IrOptions{});
+  ASSERT_EQ(bearings.size(), 8u);
+  // Sensors 0 and 1 (the Khepera's left side and front left) read an obstacle.
+  std::vector<std::uint16_t> left(8, 0);
+  left[0] = left[1] = 400;
+  const Eigen::Vector2d obstacle = Eigen::Vector2d(std::cos(bearings[0]) + std::cos(bearings[1]),
+                                                   std::sin(bearings[0]) + std::sin(bearings[1])).normalized();
+  // A robot lost `clearances` times (the readings stay), then clear of the obstacle or not.
+  struct Lost {
+    GraphMapper graph_mapper;
+    InProcessMapper mapper{&graph_mapper};
+    ExplorationOptions o = testOptions();
+    std::unique_ptr<ExplorationPlanner> p;
+    double t = 0.0;
+    Pose2 pose;
+    Lost(int max_clearance_moves, const std::vector<double>* bearings, const std::vector<std::uint16_t>& ir) {
+      o.max_lost_nodes = 3;
+      o.max_localize_attempts = 2;
+      o.max_clearance_moves = max_clearance_moves;
+      p = std::make_unique<ExplorationPlanner>(o, &mapper, 1);
+      if (bearings) p->setIrBearings(*bearings);
+      recordNodeOne(p.get(), &t, o);
+      p->next(t, view(1));
+      pose = driveStraight(p.get(), &t, {o.max_node_distance_m, 0.0, o.turn_after_node_rad}, 0.2);
+      p->onMoveFinished(t, MoveResult::kStopped, view(4));
+      p->onProximity(ir);
+      for (int trial = 0; trial < o.max_localize_attempts; ++trial) {
+        const ExplorationRequest r = p->next(t, view(4));
+        EXPECT_EQ(r.type, ExplorationRequest::Type::kHome) << r.description;
+        p->onHomeFinished(t, {false, 0.0, "too_many_iterations"}, view(4));
+      }
+    }
+    // Executes a clearance move: turn, drive, reached.
+    void clear(const ExplorationRequest& r) {
+      pose = driveStraight(p.get(), &t, turnInPlace(p.get(), &t, pose, r.move.turn_rad), r.move.distance_m);
+      p->onMoveFinished(t, MoveResult::kReached, view(4));
+    }
+  };
+  {
+    Lost lost(2, &bearings, left);
+    for (int k = 1; k <= 2; ++k) {
+      const ExplorationRequest r = lost.p->next(lost.t, view(4));
+      ASSERT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+      EXPECT_FALSE(r.watch);
+      EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
+      EXPECT_NE(r.description.find("clearance " + std::to_string(k)), std::string::npos) << r.description;
+      EXPECT_NEAR(r.move.distance_m, lost.o.escape_distance_m, 1e-12);
+      // Away from the obstacle: the opposite of the readings' direction.
+      const Eigen::Vector2d way(std::cos(r.move.turn_rad), std::sin(r.move.turn_rad));
+      EXPECT_NEAR(way.dot(obstacle), -1.0, 1e-9) << r.move.turn_rad;
+      if (k == 2) lost.p->onProximity(std::vector<std::uint16_t>(8, 0));  // the second one gets clear
+      lost.clear(r);
+    }
+    const ExplorationRequest r = lost.p->next(lost.t, view(4));
+    EXPECT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+    EXPECT_TRUE(r.watch) << "route learning from the node recorded there";
+    EXPECT_EQ(lost.p->status().lost_nodes, 1);
+    ASSERT_EQ(lost.graph_mapper.graph().nodeCount(), 3);
+    EXPECT_NEAR(lost.graph_mapper.graph().node(2).pose.x, lost.pose.x, 0.02) << "where the robot stands now";
+  }
+  {
+    Lost lost(2, &bearings, left);  // the obstacle stays within reach: two moves, then lost
+    for (int k = 1; k <= 2; ++k) {
+      const ExplorationRequest r = lost.p->next(lost.t, view(4));
+      ASSERT_EQ(r.type, ExplorationRequest::Type::kMove) << r.description;
+      lost.clear(r);
+    }
+    const ExplorationRequest r = lost.p->next(lost.t, view(4));
+    EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
+    EXPECT_EQ(r.end_reason, "lost");
+    EXPECT_EQ(lost.graph_mapper.graph().nodeCount(), 2);
+  }
+  for (const std::vector<double>* b : {static_cast<const std::vector<double>*>(nullptr), &bearings}) {
+    Lost lost(b ? 0 : 2, b, left);  // without bearings, or off: lost at once
+    const ExplorationRequest r = lost.p->next(lost.t, view(4));
+    EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished) << r.description;
+    EXPECT_EQ(r.end_reason, "lost");
+  }
+  ExplorationOptions o = testOptions();
+  o.max_clearance_moves = -1;
+  EXPECT_THROW(o.validate(), InvalidArgument);
+  GraphMapper g;
+  InProcessMapper m{&g};
+  ExplorationPlanner p(testOptions(), &m, 1);
+  EXPECT_THROW(p.setIrBearings({0.0, std::nan("")}), InvalidArgument);
 }
 
 // The loop of SimilarViewInTheFocusRegionClosesALoopAndRecalibrates: nodes 0, 1, 2 by route learning,

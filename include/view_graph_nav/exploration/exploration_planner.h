@@ -98,6 +98,10 @@ struct ExplorationOptions {
   // through an opening into unmapped space, whose every trial back runs into the obstacle between,
   // then maps that space (the relation is the path integrator's, as every leg's is).
   int max_lost_nodes = 0;
+  // Extends the paper (0 = off): when max_lost_nodes would record a node but an obstacle is within
+  // max_record_proximity, first move away from it — turn to the bearing opposite the IR readings
+  // (setIrBearings), drive escape_distance_m — and look again, up to this many times before `lost`.
+  int max_clearance_moves = 0;
   // Of the candidates at least localize_similarity alike: "similarity" homes to the most similar one,
   // "nearest" to the one nearest to the pose estimate (in a wide region the most similar view may be a
   // look-alike a metre away, beyond the homing's catchment; similarity falls with distance anyway).
@@ -245,6 +249,11 @@ class ExplorationPlanner {
   // more than max_record_proximity, so that nodes keep clear of obstacles (homing to a node whose
   // place is within the avoidance's trigger distance fails by repeated avoidance).
   void onProximity(const std::vector<std::uint16_t>& ir);
+  // The bearings of the IR sensors in the robot frame (rad, REP-103: counter-clockwise from ahead), in
+  // the order of onProximity's readings: they give the way away from an obstacle (max_clearance_moves).
+  // Without them (or with readings of another count) no clearance move is made. Throws InvalidArgument
+  // on a non-finite bearing.
+  void setIrBearings(std::vector<double> bearings_rad);
 
   // During a watched move: a new view. true = stop the move (then report kStopped).
   bool onView(double t_s, const Snapshot& view);
@@ -293,6 +302,9 @@ class ExplorationPlanner {
   ExplorationRequest bypassMove(bool lateral, ExplorationStep step);
   // The move that gets the robot clear after a trial ended by repeated avoidance (unwatched).
   ExplorationRequest escapeMove(double distance_m, double turn_rad) const;
+  // The turn that faces away from what the IR sensors see (minus the readings' weighted sum of their
+  // bearings); none without bearings, readings of another count or nothing seen.
+  std::optional<double> turnAwayFromObstacles() const;
   // Plans the route to `target` and returns its first hop (or the step itself when already there); a
   // default request (kFinished, not issued) when the target is unreachable.
   ExplorationRequest followRouteTo(NodeId target, ExplorationStep step, NodeId other = -1);
@@ -392,6 +404,9 @@ class ExplorationPlanner {
   double chain_heading_map_rad_ = 0.0;
   int localize_attempts_ = 0;
   int lost_nodes_in_a_row_ = 0;  // max_lost_nodes: since the last homing success
+  int clearance_moves_ = 0;      // max_clearance_moves: since the last node recorded or homed to
+  std::vector<double> ir_bearings_rad_;
+  std::vector<std::uint16_t> ir_;  // the latest readings (onProximity)
   int escape_turns_ = 0;         // escape_retry_turns: of the escape under way
   int avoidance_failures_in_a_row_ = 0;  // trials ended by repeated avoidance since the last success
   std::vector<NodeId> route_;    // remaining route (current node first)

@@ -94,6 +94,9 @@ struct CameraOptions {
   void validate() const;
 };
 
+// The sensors' bearings in the robot frame, in the order of their readings.
+std::vector<double> irBearings(const IrOptions& ir);
+
 struct RobotDescription {
   DiffDriveGeometry drive;
   EncoderOptions encoders;

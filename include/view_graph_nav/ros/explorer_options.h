@@ -19,6 +19,7 @@ struct ExplorerNodeOptions {
   RoutePlannerOptions routes;        // the navigate action's route planner and follower (section `routes`)
   double navigate_timeout_s = 3600.0;  // sim time per navigate goal, then it ends (time_limit)
   std::uint64_t seed = 4;            // the planner's random exploration steps
+  std::string robot_file;            // the IR sensors' bearings (planner max_clearance_moves); empty: Khepera's
   double settle_s = 0.3;             // after a move or homing trial, before the view counts (sim time)
   double move_timeout_s = 120.0;     // sim time per move goal (then cancelled: a failed move)
   double home_timeout_s = 600.0;     // sim time per home goal (then cancelled: a failed trial)
@@ -37,7 +38,7 @@ struct ExplorerNodeOptions {
   std::string optimize_service = "optimize";
 };
 
-// Keys: the fields above (seed, settle_s, …, *_service), planner: {the keys of parseExplorationOptions},
+// Keys: the fields above (seed, robot_file, settle_s, …, *_service), planner: {the keys of parseExplorationOptions},
 // routes: {the keys of parseRoutePlannerOptions},
 // motion_model: {alpha1..alpha4, segment_length_m, segment_angle_deg} (other keys there are ignored, so
 // the odometry node's YAML can be loaded into it). Throws ConfigError naming the first offending key.
