@@ -57,6 +57,7 @@ planner:
   localize_similarity: 0.85
   max_localize_attempts: 6         # one homing trial each; the region's radius doubles every attempt
   max_lost_nodes: 3                # attempts used up, no obstacle within max_record_proximity: record a node here, linked by the odometry since the last node, and explore on, this many times without a homing success between (0: off: `lost`, the paper)
+  max_clearance_moves: 3           # lost nodes: an obstacle within max_record_proximity: turn away from what the IR sees, drive escape_distance_m, look again, this many times before `lost` (0: off; README)
   localize_choice: nearest         # of the candidates above localize_similarity: the nearest to the estimate, or the most similar (similarity)
   optimize_every_nodes: 10         # batch optimisation of the whole graph every this many nodes (0: relaxation only)
   optimize_method: se2
