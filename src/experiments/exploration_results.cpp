@@ -9,6 +9,7 @@
 
 #include "view_graph_nav/core/atomic_file.h"
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/number_format.h"
 #include "view_graph_nav/experiments/exploration_run.h"
 #include "view_graph_nav/experiments/figures.h"
 #include "view_graph_nav/experiments/metrics.h"
@@ -97,36 +98,77 @@ std::vector<StampedPose> inWorld(const std::vector<StampedPose>& poses, const Po
   return out;
 }
 
-// Fig. 9: true (grey) and estimated (red) heading over time, in degrees.
+// Fig. 9: true (grey) and estimated (red) heading over time, in degrees; below, their difference with
+// the paper's ±10° (over a long run the upper panel is a cloud, the lower one shows where the estimate
+// went off, by how much and for how long).
 cv::Mat drawHeadingFigure(const std::vector<StampedPose>& truth, const std::vector<StampedPose>& estimate) {
-  const int w = 1000, h = 420, left = 60, right = 20, top = 40, bottom = 50;
+  const int w = 1000, upper_h = 420, lower_h = 260, left = 60, right = 20, top = 40, bottom = 50;
+  const int h = upper_h + lower_h;
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   const double t_max = truth.empty() ? 1.0 : std::max(1.0, truth.back().t_s);
+  auto x_of = [&](double t) { return left + static_cast<int>(std::lround((w - left - right) * t / t_max)); };
   auto px = [&](double t, double deg) {
-    return cv::Point(left + static_cast<int>(std::lround((w - left - right) * t / t_max)),
-                     top + static_cast<int>(std::lround((h - top - bottom) * (180.0 - deg) / 360.0)));
+    return cv::Point(x_of(t), top + static_cast<int>(std::lround((upper_h - top - bottom) * (180.0 - deg) / 360.0)));
+  };
+  const cv::Scalar grid(225, 225, 225), ink(60, 60, 60), red(0, 0, 220);
+  auto label = [&](const std::string& text, cv::Point at, double scale = 0.4) {
+    cv::putText(image, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, ink, 1, cv::LINE_AA);
   };
   for (int deg = -180; deg <= 180; deg += 90) {
-    cv::line(image, px(0, deg), px(t_max, deg), cv::Scalar(225, 225, 225), 1);
-    cv::putText(image, std::to_string(deg), {8, px(0, deg).y + 4}, cv::FONT_HERSHEY_SIMPLEX, 0.4, cv::Scalar(60, 60, 60), 1,
-                cv::LINE_AA);
+    cv::line(image, px(0, deg), px(t_max, deg), grid, 1);
+    label(std::to_string(deg), {8, px(0, deg).y + 4});
   }
   const double t_step = std::max(1.0, std::pow(10.0, std::floor(std::log10(t_max))) / 2.0);
-  for (double t = 0.0; t <= t_max; t += t_step) {
-    cv::line(image, px(t, -180), {px(t, -180).x, px(t, -180).y + 5}, cv::Scalar(60, 60, 60), 1);
-    char label[32];
-    std::snprintf(label, sizeof(label), "%.0f", t);
-    cv::putText(image, label, {px(t, -180).x - 10, h - bottom + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.4,
-                cv::Scalar(60, 60, 60), 1, cv::LINE_AA);
-  }
+  auto timeAxis = [&](int y_axis) {
+    for (double t = 0.0; t <= t_max; t += t_step) {
+      cv::line(image, {x_of(t), y_axis}, {x_of(t), y_axis + 5}, ink, 1);
+      char text[32];
+      std::snprintf(text, sizeof(text), "%.0f", t);
+      label(text, {x_of(t) - 10, y_axis + 20});
+    }
+  };
+  timeAxis(px(0, -180).y);
   for (const StampedPose& p : truth) cv::circle(image, px(p.t_s, radToDeg(p.pose.theta)), 2, cv::Scalar(150, 150, 150), cv::FILLED);
-  for (const StampedPose& p : estimate) cv::circle(image, px(p.t_s, radToDeg(p.pose.theta)), 1, cv::Scalar(0, 0, 220), cv::FILLED);
+  for (const StampedPose& p : estimate) cv::circle(image, px(p.t_s, radToDeg(p.pose.theta)), 1, red, cv::FILLED);
   cv::putText(image, "Fig. 9: heading during exploration (grey: true, red: estimated with recalibration), deg over sim time s",
               {left, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+
+  // The difference: a range of at least ±20°, in steps of 10° up to the largest error.
+  const std::vector<HeadingErrorSample> errors = headingErrors(truth, estimate);
+  double largest = 0.0;
+  for (const HeadingErrorSample& e : errors) largest = std::max(largest, std::abs(e.error_deg));
+  const double range = std::min(180.0, std::max(20.0, 10.0 * std::ceil(largest / 10.0)));
+  const int lower_top = upper_h + 30, lower_bottom = h - 40;
+  auto py = [&](double deg) {
+    return lower_top + static_cast<int>(std::lround((lower_bottom - lower_top) * (range - deg) / (2.0 * range)));
+  };
+  const double tick = range <= 40.0 ? 10.0 : range <= 90.0 ? 30.0 : 90.0;
+  for (double deg = -tick * std::floor(range / tick); deg <= range + 1e-9; deg += tick) {  // through 0
+    cv::line(image, {x_of(0), py(deg)}, {x_of(t_max), py(deg)}, grid, 1);
+    label(formatNumber(deg), {8, py(deg) + 4});
+  }
+  for (double bound : {-10.0, 10.0}) cv::line(image, {x_of(0), py(bound)}, {x_of(t_max), py(bound)}, cv::Scalar(120, 120, 255), 1);
+  timeAxis(py(-range));
+  for (const HeadingErrorSample& e : errors) cv::circle(image, {x_of(e.t_s), py(e.error_deg)}, 1, red, cv::FILLED);
+  char title[160];
+  std::snprintf(title, sizeof(title), "estimated - true heading, deg (lines: +-10 deg, the paper's bound); largest |error| %.1f deg",
+                largest);
+  label(title, {left, upper_h + 18}, 0.5);
   return image;
 }
 
 }  // namespace
+
+std::vector<HeadingErrorSample> headingErrors(const std::vector<StampedPose>& truth,
+                                              const std::vector<StampedPose>& estimate_world) {
+  std::vector<HeadingErrorSample> out;
+  const std::size_t n = std::min(truth.size(), estimate_world.size());
+  out.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    out.push_back({truth[i].t_s, radToDeg(wrapAngle(estimate_world[i].pose.theta - truth[i].pose.theta))});
+  }
+  return out;
+}
 
 ExplorationSummary summarizeExploration(const ExplorationRecord& r, double robot_radius_m, double cell_m,
                                         double coverage_radius_m) {

@@ -164,6 +164,27 @@ TEST(ExplorationRun, HeadingDriftIsMeasuredSinceTheLastAnchoring) {
   EXPECT_NEAR(YAML::LoadFile(dir + "/summary.yaml")["heading_drift_max_deg"].as<double>(), 30.0 * per_s, 1e-9);
 }
 
+// fig9's lower panel: estimated − true heading per sample, wrapped, paired by index as the summary's
+// heading_error_max_deg is (the same number is the panel's largest |error|).
+TEST(ExplorationRun, HeadingErrorsAreWrappedAndPairedLikeTheSummarys) {
+  const std::vector<StampedPose> truth{{0.0, {0, 0, degToRad(179.0)}}, {1.0, {0, 0, 0.0}}, {2.0, {0, 0, 1.0}}};
+  const std::vector<StampedPose> estimate{{0.0, {0, 0, degToRad(-179.0)}}, {1.0, {0, 0, degToRad(-15.0)}}};
+  const std::vector<HeadingErrorSample> e = headingErrors(truth, estimate);
+  ASSERT_EQ(e.size(), 2u);  // the shorter of the two
+  EXPECT_EQ(e[0].t_s, 0.0);
+  EXPECT_NEAR(e[0].error_deg, 2.0, 1e-9);  // across ±180°: 2°, not −358°
+  EXPECT_EQ(e[1].t_s, 1.0);
+  EXPECT_NEAR(e[1].error_deg, -15.0, 1e-9);
+  const ExplorationRecord r = turningRecord({0.0, 10.0});
+  const ExplorationSummary s = summarizeExploration(r, 0.03);
+  std::vector<StampedPose> world;
+  for (const StampedPose& p : r.trajectory_estimated) world.push_back({p.t_s, compose(r.world_from_map, p.pose)});
+  double largest = 0.0;
+  for (const HeadingErrorSample& x : headingErrors(r.trajectory_truth, world)) largest = std::max(largest, std::abs(x.error_deg));
+  EXPECT_GT(largest, 0.0);
+  EXPECT_NEAR(largest, s.heading_error_max_deg, 1e-9);
+}
+
 TEST(ExplorationRun, StartInsideAnObstacleIsRefused) {
   Arena arena = smallArena();
   const RobotDescription robot;

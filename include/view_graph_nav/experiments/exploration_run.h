@@ -124,8 +124,17 @@ struct ExplorationSummary {
 ExplorationSummary summarizeExploration(const ExplorationRecord& record, double robot_radius_m,
                                         double cell_m = 0.05, double coverage_radius_m = 0.25);
 
+// Heading error (estimated − true, wrapped to (−180°, 180°]) at each trajectory sample, paired by index as
+// summarizeExploration pairs them (the samples are taken together); `estimate_world` in the world frame.
+struct HeadingErrorSample {
+  double t_s = 0.0;
+  double error_deg = 0.0;
+};
+std::vector<HeadingErrorSample> headingErrors(const std::vector<StampedPose>& truth,
+                                              const std::vector<StampedPose>& estimate_world);
+
 // Writes into `folder` (created if missing), each file atomically: summary.yaml, fig8.png, fig9.png,
-// fig10a.png, nodes_truth.tum, nodes_estimated.tum, trajectory_truth.tum, trajectory_estimated.tum,
+// fig10a.png (fig9: true and estimated heading over time, and below it their difference), nodes_truth.tum, nodes_estimated.tum, trajectory_truth.tum, trajectory_estimated.tum,
 // trajectory_uncalibrated.tum (all in the world frame), events.csv and graph.yaml (the project's view-graph file).
 void writeExplorationResults(const ExplorationRecord& record, const ExplorationSummary& summary,
                              const std::string& folder);
