@@ -133,9 +133,10 @@ struct HeadingErrorSample {
 std::vector<HeadingErrorSample> headingErrors(const std::vector<StampedPose>& truth,
                                               const std::vector<StampedPose>& estimate_world);
 
-// Writes into `folder` (created if missing), each file atomically: summary.yaml, fig8.png, fig9.png,
-// fig10a.png (fig9: true and estimated heading over time, and below it their difference), nodes_truth.tum, nodes_estimated.tum, trajectory_truth.tum, trajectory_estimated.tum,
-// trajectory_uncalibrated.tum (all in the world frame), events.csv and graph.yaml (the project's view-graph file).
+// Writes into `folder` (created if missing), each file atomically: summary.yaml, fig8.png, fig9.png (true
+// and estimated heading over time, below it headingErrors), fig10a.png, nodes_truth.tum,
+// nodes_estimated.tum, trajectory_truth.tum, trajectory_estimated.tum, trajectory_uncalibrated.tum (all
+// in the world frame), events.csv and graph.yaml (the project's view-graph file).
 void writeExplorationResults(const ExplorationRecord& record, const ExplorationSummary& summary,
                              const std::string& folder);
 
