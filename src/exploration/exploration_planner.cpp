@@ -333,10 +333,10 @@ ExplorationRequest ExplorationPlanner::homeTo(NodeId node, ExplorationStep step,
   return issue(r);
 }
 
-void ExplorationPlanner::onProximity(const std::vector<std::uint16_t>& ir) {
-  proximity_ = 0.0;
-  for (std::uint16_t v : ir) proximity_ = std::max(proximity_, static_cast<double>(v));
-  ir_ = ir;
+void ExplorationPlanner::onProximity(const std::vector<std::uint16_t>& ir) { ir_ = ir; }
+
+double ExplorationPlanner::proximity() const {
+  return ir_.empty() ? 0.0 : static_cast<double>(*std::max_element(ir_.begin(), ir_.end()));
 }
 
 void ExplorationPlanner::setIrBearings(std::vector<double> bearings_rad) {
@@ -393,7 +393,7 @@ bool ExplorationPlanner::onView(double /*t_s*/, const Snapshot& view) {
   // (§4: at a global scope distinctiveness comes from the pose estimates), which keeps the node density
   // bounded and closes the loop.
   if (d >= options_.min_node_distance_m && 1.0 - start_similarity > options_.dissimilarity_threshold &&
-      proximity_ <= options_.max_record_proximity) {
+      proximity() <= options_.max_record_proximity) {
     const Eigen::Vector2d here = mapPose().position();
     NodeId nearest = -1;
     double best = options_.min_node_distance_m;
@@ -459,7 +459,7 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
     // to an obstacle could not be homed to (avoidance would end every trial), so the leg counts as a
     // dead end like a blocked one.
     if ((result == MoveResult::kStopped && record) ||
-        (result == MoveResult::kReached && proximity_ <= options_.max_record_proximity)) {
+        (result == MoveResult::kReached && proximity() <= options_.max_record_proximity)) {
       recordNode(view);
       return;
     }
@@ -572,14 +572,14 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   }
 }
 
-ExplorationRequest ExplorationPlanner::escapeMove(double distance_m, double turn_rad) const {
+ExplorationRequest ExplorationPlanner::escapeMove(double distance_m, double turn_rad, const std::string& label) const {
   ExplorationRequest r;
   r.type = ExplorationRequest::Type::kMove;
   r.move.turn_rad = turn_rad;
   r.move.distance_m = distance_m;
   r.watch = false;
   r.step = ExplorationStep::kRelocalize;
-  r.description = "escape: turn " + formatNumber(std::round(radToDeg(turn_rad))) + " deg, drive " +
+  r.description = label + ": turn " + formatNumber(std::round(radToDeg(turn_rad))) + " deg, drive " +
                   formatNumber(std::round(100 * distance_m)) + " cm";
   return r;
 }

@@ -24,7 +24,7 @@ ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
     const bool may_record = lost_nodes_in_a_row_ < options_.max_lost_nodes && leg_start_ >= 0 &&
                             mapper_->graph().hasNode(leg_start_) &&
                             view.values.size() == leg_start_view_.values.size();
-    if (may_record && proximity_ <= options_.max_record_proximity) {
+    if (may_record && proximity() <= options_.max_record_proximity) {
       ++lost_nodes_in_a_row_;
       ++status_.lost_nodes;
       clearance_moves_ = 0;
@@ -44,10 +44,9 @@ ExplorationRequest ExplorationPlanner::relocalize(const Snapshot& view) {
       if (const std::optional<double> away = turnAwayFromObstacles()) {
         ++clearance_moves_;
         escape_turns_ = 0;
-        ExplorationRequest r = escapeMove(options_.escape_distance_m, *away);
-        r.description = "clearance " + std::to_string(clearance_moves_) + " (an obstacle within reach, IR " +
-                        formatNumber(std::round(proximity_)) + "): " + r.description.substr(r.description.find("turn"));
-        return issue(r);
+        return issue(escapeMove(options_.escape_distance_m, *away,
+                                "clearance " + std::to_string(clearance_moves_) + " (an obstacle within reach, IR " +
+                                    formatNumber(std::round(proximity())) + ")"));
       }
     }
     return finish("lost");

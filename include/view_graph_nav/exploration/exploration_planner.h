@@ -300,8 +300,11 @@ class ExplorationPlanner {
   ExplorationRequest relocalize(const Snapshot& view);
   // The bypass of a blocked leg (max_bypass_steps): the step aside (lateral) or the drive on along the leg.
   ExplorationRequest bypassMove(bool lateral, ExplorationStep step);
-  // The move that gets the robot clear after a trial ended by repeated avoidance (unwatched).
-  ExplorationRequest escapeMove(double distance_m, double turn_rad) const;
+  // The move that gets the robot clear after a trial ended by repeated avoidance (unwatched); `label`
+  // opens its description.
+  ExplorationRequest escapeMove(double distance_m, double turn_rad, const std::string& label = "escape") const;
+  // The largest of the latest IR readings (onProximity; 0 before any).
+  double proximity() const;
   // The turn that faces away from what the IR sensors see (minus the readings' weighted sum of their
   // bearings); none without bearings, readings of another count or nothing seen.
   std::optional<double> turnAwayFromObstacles() const;
@@ -375,7 +378,6 @@ class ExplorationPlanner {
   Eigen::Matrix3d odom_covariance_ = Eigen::Matrix3d::Zero();
   double start_s_ = 0.0;
   int mapper_waits_ = 0;
-  double proximity_ = 0.0;
   // Heading variances for the fused recalibration: the robot's when it last stood at a node (leg_start_;
   // the path integrator's heading variance since is added), and each node's when it was recorded.
   double anchor_heading_variance_ = 0.0;
