@@ -76,6 +76,7 @@ void ExplorationOptions::validate() const {
                   formatNumber(radToDeg(max_recalibration_turn_rad)));
   }
   requireNonNegative(kWhere, "recalibration_gate_sigma", recalibration_gate_sigma);
+  requireNonNegative(kWhere, "max_weak_success_offset_m", max_weak_success_offset_m);
   if (!(max_extension_heading_stddev_rad >= 0.0 && max_extension_heading_stddev_rad <= kPi)) {
     throwExpected(kWhere, "max_extension_heading_stddev", "an angle in [0, 180] degrees (0 = off)",
                   formatNumber(radToDeg(max_extension_heading_stddev_rad)));
@@ -84,6 +85,7 @@ void ExplorationOptions::validate() const {
     throwExpected(kWhere, "optimize_method", "se2 or triplet-batch", "'" + optimize_method + "'");
   }
   requireAtLeast(kWhere, "focus_hops", focus_hops, 1);
+  requireUnit("weak_success_similarity", weak_success_similarity);
   requireUnit("p_close_loop", p_close_loop);
   requireUnit("p_extend", p_extend);
   requireUnit("p_verify", p_verify);
@@ -134,6 +136,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));
   o.recalibration_gate_sigma = r.optionalDouble("recalibration_gate_sigma", o.recalibration_gate_sigma);
+  o.weak_success_similarity = r.optionalDouble("weak_success_similarity", o.weak_success_similarity);
+  o.max_weak_success_offset_m = r.optionalDouble("max_weak_success_offset_m", o.max_weak_success_offset_m);
   o.max_extension_heading_stddev_rad = degToRad(
       r.optionalDouble("max_extension_heading_stddev_deg", radToDeg(o.max_extension_heading_stddev_rad)));
   o.retry_failed_edges = r.optionalBool("retry_failed_edges", o.retry_failed_edges);

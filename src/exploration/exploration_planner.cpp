@@ -526,8 +526,18 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
       const double turn = wrapAngle(mapper_->graph().node(target).pose.theta + result.heading_offset_rad - mapPose().theta);
       const double gate = options_.recalibration_gate_sigma * std::sqrt(recalibrationTurnVariance(target));
       const bool too_far = options_.max_recalibration_turn_rad > 0.0 && std::abs(turn) > options_.max_recalibration_turn_rad;
+      // A weak match far from where the path integrator puts the node: a look-alike (both doubt it).
+      const double offset = (mapper_->graph().node(target).pose.position() - mapPose().position()).norm();
+      const bool weak = std::isfinite(result.similarity) && result.similarity < options_.weak_success_similarity &&
+                        offset > options_.max_weak_success_offset_m;
       implausible = too_far || (gate > 0.0 && std::abs(turn) > gate);
-      if (implausible) {
+      if (weak && !implausible) {
+        implausible = true;
+        ++status_.implausible_recalibrations;
+        status_.last_error = "homing trial to " + nodeName(target) + " refused: its last view matched with similarity " +
+                             formatNumber(std::round(1000.0 * result.similarity) / 1000.0) + " only, " +
+                             formatNumber(std::round(100.0 * offset)) + " cm from where the pose estimate puts the node";
+      } else if (implausible) {
         // A refused turn is also evidence against the robot's own heading: the next trial's gate
         // allows for it, so that two successes agreeing on a turn are taken even when the first is not.
         if (!too_far) refused_turn_variance_ = std::max(refused_turn_variance_, turn * turn);

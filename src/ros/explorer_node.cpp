@@ -299,6 +299,7 @@ ExplorerNode::Outcome ExplorerNode::runHome(const ExplorationRequest& request, H
     result->success = true;
     result->heading_offset_rad = r->heading_offset_rad;
     result->avoidance_episodes = r->avoidance_episodes;
+    result->similarity = r->similarity;
   } else {
     result->reason = r && !r->reason.empty() ? r->reason : home_.getState().toString();
     ROS_WARN_THROTTLE(5.0, "explorer: homing trial to node %d failed: %s", goal.node_id, result->reason.c_str());

@@ -1,6 +1,7 @@
 #include "view_graph_nav/exploration/exploration_planner.h"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include <gtest/gtest.h>
@@ -841,6 +842,56 @@ TEST_F(Planner, ARecalibrationThatWouldTurnTheRobotAroundIsRefused) {
   }
   ExplorationOptions bad = testOptions();
   bad.max_recalibration_turn_rad = degToRad(200.0);
+  EXPECT_THROW(bad.validate(), InvalidArgument);
+}
+
+// A weak match far from the estimate: the trial's last view matched node 0's snapshot with a similarity
+// of 0.90 only (weak_success_similarity 0.95) and the robot ended 0.35 m from where its pose estimate puts
+// the node — a look-alike, refused like a failed trial. A good match there, a weak one near the node, an
+// unknown similarity or the check off (0, the paper) are taken.
+TEST_F(Planner, AWeakMatchFarFromThePoseEstimateIsRefusedAsALookAlike) {
+  struct Case {
+    double similarity;
+    double aside_m;  // how far the trial's last steps took the robot beyond the 5 cm it stopped short
+    double threshold;
+    bool refused;
+  };
+  const double unknown = std::numeric_limits<double>::quiet_NaN();
+  for (const Case c : {Case{0.90, 0.30, 0.95, true}, Case{0.99, 0.30, 0.95, false}, Case{0.90, 0.0, 0.95, false},
+                       Case{0.90, 0.30, 0.0, false}, Case{unknown, 0.30, 0.95, false}}) {
+    GraphMapper local_graph;
+    InProcessMapper local{&local_graph};
+    ExplorationOptions o = testOptions();
+    o.weak_success_similarity = c.threshold;
+    ExplorationPlanner p(o, &local, 1);
+    double t = 0.0;
+    const double prior = closeLoopToTheStartNode(&p, local_graph, &t, 0.1);
+    const Pose2 map_pose = p.mapPose();
+    const Eigen::Vector2d away = (map_pose.position() - local_graph.graph().node(0).pose.position()).normalized();
+    Pose2 moved = map_pose;
+    moved.x += c.aside_m * away.x();
+    moved.y += c.aside_m * away.y();
+    t += 0.1;
+    p.onOdometry(t, compose(inverse(local_graph.mapFromOdom()), moved), 1e-4 * Eigen::Matrix3d::Identity());
+    HomeResult result{true, wrapAngle(prior - local_graph.graph().node(0).pose.theta), ""};
+    result.similarity = c.similarity;
+    p.onHomeFinished(t, result, view(0));
+    const std::string what = "similarity " + std::to_string(c.similarity) + ", " + std::to_string(c.aside_m) + " m";
+    EXPECT_EQ(p.status().implausible_recalibrations, c.refused ? 1 : 0) << what;
+    EXPECT_EQ(p.status().homing_successes, c.refused ? 0 : 1) << what;
+    EXPECT_EQ(p.status().loop_closures, c.refused ? 0 : 1) << what;
+    if (c.refused) {
+      EXPECT_NE(p.status().last_error.find("similarity 0.9 only, 35 cm from"), std::string::npos) << p.status().last_error;
+      EXPECT_EQ(p.next(t, view(0)).step, ExplorationStep::kRelocalize);
+    } else {
+      EXPECT_EQ(local_graph.reference(), 0) << what << ": recalibrated at node 0";
+    }
+  }
+  ExplorationOptions bad = testOptions();
+  bad.weak_success_similarity = 1.5;
+  EXPECT_THROW(bad.validate(), InvalidArgument);
+  bad = testOptions();
+  bad.max_weak_success_offset_m = -0.1;
   EXPECT_THROW(bad.validate(), InvalidArgument);
 }
 

@@ -39,6 +39,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -155,6 +156,12 @@ struct ExplorationOptions {
   // standard deviations of φ_n + υ − the estimate, whose variance is the robot's heading variance
   // (robotHeadingVariance), the node's and υ's — the innovation gate of the fused recalibration.
   double recalibration_gate_sigma = 0.0;
+  // Extends the paper (0 = off): a successful homing trial whose last view matched the target snapshot
+  // with a similarity below this, and that ended farther than max_weak_success_offset_m from where the
+  // robot's pose estimate puts the node, is taken for a look-alike and handled as a failed trial — the
+  // view and the path integrator both doubt it. Either alone happens in right successes too (README).
+  double weak_success_similarity = 0.0;
+  double max_weak_success_offset_m = 0.15;
   // Extends the paper (0 = off): before the planner extends a node (route learning's next leg, or an
   // extension step) whose heading standard deviation in the heading network exceeds this
   // (heading_fusion.h: the marginal of eq. 18 over the planner's heading measurements), it first homes
@@ -204,6 +211,9 @@ struct HomeResult {
   double heading_offset_rad = 0.0;  // υ at the goal (eq. 15), on success
   std::string reason;               // the Home action's reason on failure
   int avoidance_episodes = 0;       // obstacle-avoidance episodes during the trial (0 when unknown)
+  // Image similarity of the trial's last view to the target snapshot (the warping estimate's; NaN when
+  // unknown, and then weak_success_similarity does not apply).
+  double similarity = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ExplorationStatus {
@@ -215,7 +225,7 @@ struct ExplorationStatus {
   int homing_successes = 0;
   int relocalizations = 0;
   int refused_calls = 0;  // mapper calls refused or unanswered (logged by the caller)
-  int implausible_recalibrations = 0;  // homing successes refused by max_recalibration_turn
+  int implausible_recalibrations = 0;  // homing successes refused: max_recalibration_turn, the gate, weak successes
   int anchor_loops = 0;  // loops homed for max_extension_heading_stddev before an extension
   int lost_nodes = 0;    // nodes recorded where re-localisation gave up (max_lost_nodes)
   NodeId current_node = -1;  // where the robot stands, −1 while between nodes
