@@ -94,16 +94,29 @@ ExplorationRecord runExploration(const Arena& arena, const RobotDescription& rob
     record.trajectory_estimated.push_back({t, compose(mapper.mapFromOdom(), rig.odometry.pose())});
     record.trajectory_uncalibrated.push_back({t, rig.odometry.pose()});
   };
+  // One line per event; a detail's commas become semicolons so that every line has five fields.
+  auto addEvent = [&](double t, const std::string& what, ExplorationStep step, NodeId node, std::string detail) {
+    std::replace(detail.begin(), detail.end(), ',', ';');
+    record.events.push_back(formatNumber(t) + "," + what + "," + toString(step) + "," + std::to_string(node) + "," +
+                            detail);
+  };
+  ExplorationRequest last_home;  // the trial a "refused" line names
   hooks.event = [&](double t, const std::string& what, const ExplorationRequest& request, const std::string& detail) {
     const NodeId node = what == "move_result" ? planner.status().current_node : request.node;
-    record.events.push_back(formatNumber(t) + "," + what + "," + toString(request.step) + "," + std::to_string(node) +
-                            "," + detail);
+    if (what == "home_result") last_home = request;
+    addEvent(t, what, request.step, node, detail);
   };
+  int refused = 0;
   long anchorings = mapper.anchorings();
   auto markAnchoring = [&]() {
     record.anchorings.push_back({sim.time_s(), rig.odometry.pose().theta, sim.pose().theta});
   };
   hooks.after_decision = [&]() {
+    // A homing success the planner refused (implausible_recalibrations): why, on a line of its own.
+    if (planner.status().implausible_recalibrations != refused) {
+      refused = planner.status().implausible_recalibrations;
+      addEvent(sim.time_s(), "refused", last_home.step, last_home.node, planner.status().last_error);
+    }
     while (static_cast<int>(record.node_truth.size()) < mapper.graph().nodeCount()) {
       record.node_truth.push_back(sim.pose());
     }

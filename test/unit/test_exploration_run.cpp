@@ -3,6 +3,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -117,6 +119,40 @@ TEST(ExplorationRun, SmallArenaWithoutBudgetEndsByItselfCoveredByAMesh) {
   EXPECT_LT(s.node_rmse_rigid_cm, 3.0);
   EXPECT_LT(s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm);
   EXPECT_GT(s.dead_ends, 0) << "the walls are met";
+}
+
+// events.csv: a homing success carries the similarity of its last view, and a success the planner
+// refuses is followed by a "refused" line saying why. With the weak-success check at similarity 1 and
+// offset 0 every success is refused as a look-alike (none can match perfectly where the estimate is).
+TEST(ExplorationRun, EventsNameEverySuccessesSimilarityAndEveryRefusal) {
+  const Arena arena = smallArena();
+  const RobotDescription robot;
+  ExplorationRunOptions o = runOptions(0);
+  o.planner.max_time_s = 400.0;
+  o.planner.weak_success_similarity = 1.0;
+  o.planner.max_weak_success_offset_m = 0.0;
+  const ExplorationRecord r = runExploration(arena, robot, arena.start, o, 3);
+  int successes = 0;
+  int refused = 0;
+  for (const std::string& line : r.events) {
+    std::vector<std::string> fields;
+    std::stringstream in(line);
+    for (std::string f; std::getline(in, f, ',');) fields.push_back(f);
+    ASSERT_EQ(fields.size(), 5u) << line;
+    if (fields[1] == "home_result" && fields[4].rfind("success", 0) == 0) {
+      ++successes;
+      EXPECT_NE(fields[4].find("similarity 0."), std::string::npos) << line;
+    }
+    if (fields[1] == "refused") {
+      ++refused;
+      EXPECT_NE(fields[4].find("refused: its last view matched with similarity"), std::string::npos) << line;
+      EXPECT_NE(fields[3], "-1") << line;
+    }
+  }
+  EXPECT_GT(successes, 0);
+  EXPECT_EQ(refused, successes);
+  EXPECT_EQ(r.status.implausible_recalibrations, refused);
+  EXPECT_EQ(r.status.homing_successes, 0);
 }
 
 // A record whose odometry turns 1 % faster than the robot and whose trajectory is sampled every second.

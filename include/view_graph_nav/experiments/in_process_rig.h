@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 
+#include "view_graph_nav/core/number_format.h"
 #include "view_graph_nav/core/random.h"
 #include "view_graph_nav/experiments/exploration_run.h"
 #include "view_graph_nav/exploration/mapper_client.h"
@@ -45,7 +47,8 @@ struct InProcessRig {
 // What the caller records while the executor runs.
 struct ExecutorHooks {
   std::function<void(double t_s)> sample;  // every trajectory_sample_s of sim time
-  // "move_result" / "home_result" (detail: the outcome) and each request (event = its type name).
+  // "move_result" / "home_result" (detail: the outcome; a success with the similarity of its last view)
+  // and each request (event = its type name).
   std::function<void(double t_s, const std::string& event, const ExplorationRequest& request, const std::string& detail)>
       event;
   std::function<void()> after_decision;  // around every next() (e.g. to note the true pose of new nodes)
@@ -125,6 +128,7 @@ bool executeRequests(InProcessRig& rig, Planner& planner, long max_steps, const 
         home_result.heading_offset_rad = s.heading_offset_rad;
         home_result.reason = toString(s.reason);
         home_result.avoidance_episodes = s.avoidance_episodes;
+        home_result.similarity = s.has_estimate ? s.last_similarity : std::numeric_limits<double>::quiet_NaN();
         command = {};
         settle(t);
       }
@@ -136,10 +140,15 @@ bool executeRequests(InProcessRig& rig, Planner& planner, long max_steps, const 
       }
       if (pending == Pending::kHome) {
         if (hooks.event) {
-          hooks.event(t, "home_result", request,
-                      !home_result.success ? home_result.reason
-                      : rig.homing.status().converged ? "success (converged)"
-                                                      : "success");
+          std::string detail = home_result.reason;
+          if (home_result.success) {
+            const std::string similarity = std::isfinite(home_result.similarity)
+                                               ? "similarity " + formatNumber(std::round(1000.0 * home_result.similarity) / 1000.0)
+                                               : "no estimate";
+            detail = rig.homing.status().converged ? "success (converged; " + similarity + ")"
+                                                   : "success (" + similarity + ")";
+          }
+          hooks.event(t, "home_result", request, detail);
         }
         planner.onHomeFinished(t, home_result, view);
       }
