@@ -78,6 +78,8 @@ planner:
   heading_offset_stddev_deg: 1.44  # of the heading offset upsilon (5 deg pixels / sqrt(12))
   homing_position_stddev_m: 0.01   # per axis, where a successful trial leaves the robot (measured: 1.5 cm rms); 0: not modelled
   recalibration_gate_sigma: 0.0    # > 0: ... or turn it by more than this many sd of the expected error (from the node the heading came from: relative variance, upsilons, drift; 0: off; README)
+  weak_success_similarity: 0.95    # a success whose last view matched below this similarity ...
+  max_weak_success_offset_m: 0.15  # ... and that ended farther than this from the node by the pose estimate is a look-alike, refused (0: off, the paper; README "Weak successes")
   max_recalibration_turn_deg: 90.0 # a homing success that would turn the heading estimate more is a false recognition (0: off, the paper)
   max_extension_heading_stddev_deg: 0.0  # > 0: a node whose heading sd (eq. 18 over the planner's measurements) exceeds this is first linked by a loop to a node known twice as well (0: off, the paper; 3 is measured in the README)
   recalibration: reset             # reset: heading = phi_n + upsilon (paper, eq. 15); fused: weighed against the robot's own heading by variances
