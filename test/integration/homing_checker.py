@@ -130,11 +130,14 @@ class HomingTest(unittest.TestCase):
         rospy.sleep(0.3)
         end = self.true_pose()
         distance = math.hypot(end[0] - hx, end[1] - hy)
-        print("home: success %s (%s), %d iterations, final distance %.3f m, heading offset %.3f rad (true %.3f)" % (
-            result.success, result.reason, result.iterations, distance, result.heading_offset_rad,
-            wrap(end[2] - 0.3)))
+        print("home: success %s (%s), %d iterations, final distance %.3f m, heading offset %.3f rad (true %.3f), "
+              "similarity %.3f" % (result.success, result.reason, result.iterations, distance,
+                                   result.heading_offset_rad, wrap(end[2] - 0.3), result.similarity))
         self.assertTrue(result.success, result.reason)
         self.assertLess(distance, bound)
+        # The last estimate's view matches the target closely (the explorer's weak_success_similarity reads it).
+        self.assertGreater(result.similarity, 0.9)
+        self.assertLessEqual(result.similarity, 1.0)
 
     def test_4_far_target_fails_cleanly(self):
         fx, fy = float(rospy.get_param("~far_x")), float(rospy.get_param("~far_y"))
