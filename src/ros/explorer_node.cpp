@@ -401,7 +401,11 @@ view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::Explor
     if (request.type == ExplorationRequest::Type::kMove) {
       planner_.onMoveFinished(now_s(), move_result, view.snapshot);
     } else {
+      const int refused = planner_.status().implausible_recalibrations;
       planner_.onHomeFinished(now_s(), home_result, view.snapshot);
+      if (planner_.status().implausible_recalibrations != refused) {
+        ROS_WARN("explorer: %s", planner_.status().last_error.c_str());
+      }
     }
   }
 }
