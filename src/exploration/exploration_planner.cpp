@@ -7,6 +7,7 @@
 #include "planner_detail.h"
 
 #include "view_graph_nav/core/errors.h"
+#include "view_graph_nav/core/number_format.h"
 #include "view_graph_nav/core/validation.h"
 #include "view_graph_nav/exploration/open_angle.h"
 #include "view_graph_nav/motion/combined_homing.h"
@@ -530,21 +531,20 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
       const double offset = (mapper_->graph().node(target).pose.position() - mapPose().position()).norm();
       const bool weak = std::isfinite(result.similarity) && result.similarity < options_.weak_success_similarity &&
                         offset > options_.max_weak_success_offset_m;
-      implausible = too_far || (gate > 0.0 && std::abs(turn) > gate);
-      if (weak && !implausible) {
-        implausible = true;
-        ++status_.implausible_recalibrations;
-        status_.last_error = "homing trial to " + nodeName(target) + " refused: its last view matched with similarity " +
-                             formatNumber(std::round(1000.0 * result.similarity) / 1000.0) + " only, " +
-                             formatNumber(std::round(100.0 * offset)) + " cm from where the pose estimate puts the node";
-      } else if (implausible) {
+      const bool turn_refused = too_far || (gate > 0.0 && std::abs(turn) > gate);
+      implausible = turn_refused || weak;
+      if (implausible) ++status_.implausible_recalibrations;
+      if (turn_refused) {
         // A refused turn is also evidence against the robot's own heading: the next trial's gate
         // allows for it, so that two successes agreeing on a turn are taken even when the first is not.
         if (!too_far) refused_turn_variance_ = std::max(refused_turn_variance_, turn * turn);
-        ++status_.implausible_recalibrations;
         status_.last_error = "homing trial to " + nodeName(target) + " refused: its recalibration would turn the "
                              "heading by " + formatNumber(std::round(radToDeg(turn))) + " deg" +
                              (too_far ? "" : " (gate " + formatNumber(std::round(radToDeg(gate))) + " deg)");
+      } else if (weak) {
+        status_.last_error = "homing trial to " + nodeName(target) + " refused: its last view matched with similarity " +
+                             formatSignificant(result.similarity, 3) + " only, " +
+                             formatNumber(std::round(100.0 * offset)) + " cm from where the pose estimate puts the node";
       }
     }
     if (result.success && mapper_->graph().hasNode(target) && !implausible) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <geometry_msgs/Twist.h>
 
@@ -251,7 +250,7 @@ void HomingNode::onControl(const ros::TimerEvent&) {
         r.iterations = s.iterations;
         r.avoidance_episodes = s.avoidance_episodes;
         r.heading_offset_rad = s.heading_offset_rad;
-        r.similarity = s.has_estimate ? s.last_similarity : std::numeric_limits<double>::quiet_NaN();
+        r.similarity = s.similarity();
         r.pose_change = toPose2DMsg(s.pose_change);
         r.pose_change_covariance = toArray9(s.pose_change_covariance);
         if (r.success) {

@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
-#include <limits>
 #include <memory>
 #include <string>
 
@@ -128,7 +127,7 @@ bool executeRequests(InProcessRig& rig, Planner& planner, long max_steps, const 
         home_result.heading_offset_rad = s.heading_offset_rad;
         home_result.reason = toString(s.reason);
         home_result.avoidance_episodes = s.avoidance_episodes;
-        home_result.similarity = s.has_estimate ? s.last_similarity : std::numeric_limits<double>::quiet_NaN();
+        home_result.similarity = s.similarity();
         command = {};
         settle(t);
       }
@@ -143,7 +142,7 @@ bool executeRequests(InProcessRig& rig, Planner& planner, long max_steps, const 
           std::string detail = home_result.reason;
           if (home_result.success) {
             const std::string similarity = std::isfinite(home_result.similarity)
-                                               ? "similarity " + formatNumber(std::round(1000.0 * home_result.similarity) / 1000.0)
+                                               ? "similarity " + formatSignificant(home_result.similarity, 3)
                                                : "no estimate";
             detail = rig.homing.status().converged ? "success (converged; " + similarity + ")"
                                                    : "success (" + similarity + ")";

@@ -36,6 +36,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -146,6 +147,8 @@ struct HomingStatus {
   bool has_estimate = false;
   HomingEstimate last_estimate;  // of the latest iteration
   double last_similarity = 0.0;  // last_estimate.similarity (0 before the first estimate)
+  // The similarity of the latest estimate's view to the target; NaN before the first estimate.
+  double similarity() const { return has_estimate ? last_similarity : std::numeric_limits<double>::quiet_NaN(); }
   // The current home vector in the robot frame at the time it was computed: in the metric phase the
   // bearing and distance of the metric goal, in the visual phase (β, ρ*·R).
   PolarMotion home_vector;
