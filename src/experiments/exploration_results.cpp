@@ -257,6 +257,7 @@ void writeExplorationResults(const ExplorationRecord& r, const ExplorationSummar
   y << YAML::Key << "relocalizations" << YAML::Value << r.status.relocalizations;
   y << YAML::Key << "anchor_loops" << YAML::Value << r.status.anchor_loops;
   y << YAML::Key << "lost_nodes" << YAML::Value << r.status.lost_nodes;
+  y << YAML::Key << "extendable_left" << YAML::Value << r.status.extendable_left;
   y << YAML::Key << "implausible_recalibrations" << YAML::Value << r.status.implausible_recalibrations;
   y << YAML::Key << "refused_mapper_calls" << YAML::Value << r.status.refused_calls;
   y << YAML::Key << "end_reason" << YAML::Value << s.end_reason;

@@ -159,6 +159,13 @@ ExplorationRequest ExplorationPlanner::finish(const std::string& reason) {
   r.description = "finished: " + reason;
   status_.finished = true;
   status_.end_reason = reason;
+  try {
+    int left = 0;
+    for (const ViewNode& n : mapper_->graph().nodes()) left += extendable(n.id) ? 1 : 0;
+    status_.extendable_left = left;
+  } catch (const MapperUnavailable&) {
+    // A mapper that is down (mapper_unavailable): the graph is not known, the count stays as it was.
+  }
   status_.step = ExplorationStep::kNone;
   status_.description = r.description;
   route_.clear();

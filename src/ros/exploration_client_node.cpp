@@ -177,6 +177,7 @@ bool ExplorationClient::run() {
     record.status.relocalizations = result->relocalizations;
     record.status.anchor_loops = result->anchor_loops;
     record.status.lost_nodes = result->lost_nodes;
+    record.status.extendable_left = result->extendable_left;
     record.status.implausible_recalibrations = result->implausible_recalibrations;
     record.status.refused_calls = result->refused_calls;
     // The explorer reads a cancel as `paused`; cancelled by the safety net, the run ended as the

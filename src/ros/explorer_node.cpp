@@ -321,6 +321,7 @@ view_graph_nav::ExploreResult ExplorerNode::result(bool success, const std::stri
   r.relocalizations = s.relocalizations;
   r.anchor_loops = s.anchor_loops;
   r.lost_nodes = s.lost_nodes;
+  r.extendable_left = s.extendable_left;
   r.implausible_recalibrations = s.implausible_recalibrations;
   r.refused_calls = s.refused_calls;
   return r;

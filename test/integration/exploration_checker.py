@@ -207,6 +207,7 @@ class ExplorationTest(unittest.TestCase):
                       result.nodes, result.edges, result.loop_closures)
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED, result.end_reason)
         self.assertEqual(result.end_reason, "node_budget")
+        self.assertGreater(result.extendable_left, 0, "the budget ended the run, not the frontier")
         graph = self.get_graph().graph
         self.assertGreaterEqual(len(graph.nodes), self.max_nodes)
         self.assertGreater(len(graph.nodes), paused_nodes)

@@ -1140,6 +1140,7 @@ TEST_F(Planner, NodeBudgetEndsTheRun) {
   const ExplorationRequest r = p.next(t, view(1));
   EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
   EXPECT_EQ(r.end_reason, "node_budget");
+  EXPECT_EQ(p.status().extendable_left, 2);  // both nodes: the budget ended the run, not the frontier
   // A finished planner keeps answering the same.
   EXPECT_EQ(p.next(t, view(1)).end_reason, "node_budget");
   EXPECT_THROW(p.start(t, {}, Eigen::Matrix3d::Zero(), -1), InvalidArgument);
@@ -1190,6 +1191,7 @@ TEST_F(Planner, ANodeWhoseExtensionsKeepFailingIsNoLongerExtendableAndTheRunEnds
   EXPECT_EQ(p.nodeStates()[0], ExplorationPlanner::NodeState::kDeadEnd);
   EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
   EXPECT_EQ(r.end_reason, "explored");
+  EXPECT_EQ(p.status().extendable_left, 0);  // the frontier is exhausted
   // Off (0, the paper): the same node is retried until max_extensions_per_node.
   GraphMapper other_graph;
   InProcessMapper other{&other_graph};
@@ -1236,6 +1238,7 @@ TEST(PlannerRetry, WithRetryFailedEdgesAFailedEdgeIsRetriedOnceBeforeTheRunEndsA
     if (!retry) {  // nothing extendable over traversable edges, and node 0 only over the failed one
       EXPECT_EQ(r.type, ExplorationRequest::Type::kFinished);
       EXPECT_EQ(r.end_reason, "explored");
+      EXPECT_EQ(p.status().extendable_left, 1);  // node 0, out of reach
       continue;
     }
     ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
@@ -1253,6 +1256,7 @@ TEST(PlannerRetry, WithRetryFailedEdgesAFailedEdgeIsRetriedOnceBeforeTheRunEndsA
       const ExplorationRequest end = p.next(t, view(1));
       EXPECT_EQ(end.type, ExplorationRequest::Type::kFinished);
       EXPECT_EQ(end.end_reason, "explored");
+      EXPECT_EQ(p.status().extendable_left, 1);
       EXPECT_EQ(graph_mapper.graph().findEdge(0, 1)->kind, EdgeKind::kNonTraversable);
       continue;
     }

@@ -97,8 +97,8 @@ TEST(ExplorationRun, SmallArenaToANodeBudgetIsConnectedAccurateAndReproducible) 
                           "coverage", "node_rmse_rigid_cm", "node_scale", "heading_error_max_deg",
                           "heading_error_p95_deg", "heading_drift_max_deg", "heading_drift_p95_deg",
                           "trajectory_error_p95_cm", "uncalibrated_trajectory_error_p95_cm", "distance_m",
-                          "sim_time_s", "wall_time_s", "anchor_loops", "lost_nodes", "implausible_recalibrations",
-                          "end_reason"}) {
+                          "sim_time_s", "wall_time_s", "anchor_loops", "lost_nodes", "extendable_left",
+                          "implausible_recalibrations", "end_reason"}) {
     EXPECT_TRUE(summary[key].IsDefined()) << key;
   }
   EXPECT_EQ(summary["nodes"].as<int>(), 12);

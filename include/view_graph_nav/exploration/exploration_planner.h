@@ -228,6 +228,9 @@ struct ExplorationStatus {
   int implausible_recalibrations = 0;  // homing successes refused: max_recalibration_turn, the gate, weak successes
   int anchor_loops = 0;  // loops homed for max_extension_heading_stddev before an extension
   int lost_nodes = 0;    // nodes recorded where re-localisation gave up (max_lost_nodes)
+  // Nodes still extendable when the run finished: after `explored`, the ones no trial could reach (every
+  // route and straight trial to them failed); 0 when the map's frontier was exhausted.
+  int extendable_left = 0;
   NodeId current_node = -1;  // where the robot stands, −1 while between nodes
   NodeId target_node = -1;
   ExplorationStep step = ExplorationStep::kNone;
