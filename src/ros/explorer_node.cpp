@@ -373,8 +373,9 @@ view_graph_nav::ExploreResult ExplorerNode::explore(const view_graph_nav::Explor
     }
     publishState(true);
     if (request.type == ExplorationRequest::Type::kFinished) {
-      ROS_INFO("explorer: finished (%s): %d nodes, %d edges, %d loop closures", request.end_reason.c_str(),
-               planner_.status().nodes, planner_.status().edges, planner_.status().loop_closures);
+      ROS_INFO("explorer: finished (%s): %d nodes, %d edges, %d loop closures, %d nodes still extendable",
+               request.end_reason.c_str(), planner_.status().nodes, planner_.status().edges,
+               planner_.status().loop_closures, planner_.status().extendable_left);
       return result(endedByItself(request.end_reason), request.end_reason);
     }
     if (request.type == ExplorationRequest::Type::kWait) {  // the mapper did not answer: ask again soon

@@ -297,9 +297,9 @@ int explore(const std::string& arena_file, const std::string& robot_file, const 
               s.coverage, s.node_rmse_rigid_cm, s.node_scale, s.heading_error_max_deg, s.heading_error_p95_deg,
               s.heading_drift_max_deg, s.heading_drift_p95_deg);
   std::printf("explore: trajectory error p95 %.1f cm (uncalibrated %.1f cm), %.1f m driven, sim %.0f s, wall %.1f s, "
-              "end: %s\n",
+              "end: %s, %d nodes still extendable\n",
               s.trajectory_error_p95_cm, s.uncalibrated_trajectory_error_p95_cm, s.distance_m, s.sim_time_s,
-              s.wall_time_s, s.end_reason.c_str());
+              s.wall_time_s, s.end_reason.c_str(), record.status.extendable_left);
   std::printf("wrote %s (summary.yaml, fig8.png, fig9.png, fig10a.png, *.tum, graph.yaml)\n", out_folder.c_str());
   return 0;
 }
