@@ -160,9 +160,7 @@ ExplorationRequest ExplorationPlanner::finish(const std::string& reason) {
   status_.finished = true;
   status_.end_reason = reason;
   try {
-    int left = 0;
-    for (const ViewNode& n : mapper_->graph().nodes()) left += extendable(n.id) ? 1 : 0;
-    status_.extendable_left = left;
+    status_.extendable_left = extendableCount();
   } catch (const MapperUnavailable&) {
     // A mapper that is down (mapper_unavailable): the graph is not known, the count stays as it was.
   }
@@ -216,53 +214,6 @@ ExplorationRequest ExplorationPlanner::decide(double t_s, const Snapshot& view) 
   }
   if (status_.current_node < 0) return relocalize(view);
   return decideAtNode();
-}
-
-bool ExplorationPlanner::extendable(NodeId node) {
-  if (extensionsOf(node) >= options_.max_extensions_per_node) return false;
-  if (options_.max_failed_extensions > 0) {
-    const auto it = failed_extensions_.find(node);
-    if (it != failed_extensions_.end() && it->second >= options_.max_failed_extensions) return false;
-  }
-  return openAngle(node, true).gap_rad >= options_.extendable_angle_rad;
-}
-
-std::vector<ExplorationPlanner::NodeState> ExplorationPlanner::nodeStates() {
-  std::vector<NodeState> out;
-  for (const ViewNode& n : mapper_->graph().nodes()) {
-    out.push_back(extendable(n.id)              ? NodeState::kExtendable
-                  : !n.dead_end_bearings_rad.empty() ? NodeState::kDeadEnd
-                                                     : NodeState::kClosed);
-  }
-  return out;
-}
-
-std::vector<double> ExplorationPlanner::bearingsOf(NodeId node, bool with_nearby) {
-  const ViewGraph& g = mapper_->graph();
-  std::vector<double> b = nodeBearings(g, node);
-  const auto it = closed_directions_.find(node);
-  if (it != closed_directions_.end()) b.insert(b.end(), it->second.begin(), it->second.end());
-  if (with_nearby) {
-    // For extension, space that other nodes already cover is not unknown: unlinked nodes within d_max
-    // close their direction as well.
-    const Eigen::Vector2d p = g.node(node).pose.position();
-    for (const ViewNode& other : g.nodes()) {
-      const Eigen::Vector2d d = other.pose.position() - p;
-      const double r = d.norm();
-      if (other.id == node || r < 1e-3 || r > options_.max_node_distance_m) continue;
-      if (g.findEdge(node, other.id) == nullptr) b.push_back(std::atan2(d.y(), d.x()));
-    }
-  }
-  return b;
-}
-
-OpenAngle ExplorationPlanner::openAngle(NodeId node, bool with_nearby) {
-  return largestOpenAngle(bearingsOf(node, with_nearby), mapper_->graph().node(node).pose.theta);
-}
-
-int ExplorationPlanner::extensionsOf(NodeId node) const {
-  const auto it = extensions_.find(node);
-  return it == extensions_.end() ? 0 : it->second;
 }
 
 ExplorationRequest ExplorationPlanner::decideAtNode() {
@@ -531,11 +482,13 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
   try {
     bool implausible = false;
     if (result.success && mapper_->graph().hasNode(target)) {
-      const double turn = wrapAngle(mapper_->graph().node(target).pose.theta + result.heading_offset_rad - mapPose().theta);
+      const Pose2 node = mapper_->graph().node(target).pose;
+      const Pose2 robot = mapPose();
+      const double turn = wrapAngle(node.theta + result.heading_offset_rad - robot.theta);
       const double gate = options_.recalibration_gate_sigma * std::sqrt(recalibrationTurnVariance(target));
       const bool too_far = options_.max_recalibration_turn_rad > 0.0 && std::abs(turn) > options_.max_recalibration_turn_rad;
       // A weak match far from where the path integrator puts the node: a look-alike (both doubt it).
-      const double offset = (mapper_->graph().node(target).pose.position() - mapPose().position()).norm();
+      const double offset = (node.position() - robot.position()).norm();
       const bool weak = std::isfinite(result.similarity) && result.similarity < options_.weak_success_similarity &&
                         offset > options_.max_weak_success_offset_m;
       const bool turn_refused = too_far || (gate > 0.0 && std::abs(turn) > gate);

@@ -370,6 +370,7 @@ class ExplorationPlanner {
   // Neither failed since the robot last stood at a node nor tried twice without a traversable route.
   bool untriedTarget(NodeId node) const;
   bool extendable(NodeId node);
+  int extendableCount();  // nodes extendable now
   int extensionsOf(NodeId node) const;
   // The node's bearings (nodeBearings) plus the directions closed by the planner, and with_nearby the
   // bearings of unlinked nodes within d_max (extension only); and their open angle.
