@@ -244,6 +244,9 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
     switch (move_.status()) {
       case PolarMoveStatus::kDone: enterStopping(t_s); return {};
       case PolarMoveStatus::kBlocked:
+        // Backing up, the rear sensors stopped the step: the robot stands clear, look again.
+        if (move_.reverse()) { enterStopping(t_s); return {}; }
+        [[fallthrough]];
       case PolarMoveStatus::kTimedOut:
         resume_metric_ = status_.phase == HomingPhase::kMetricVector;
         startAvoidance(t_s, ir);
@@ -356,10 +359,13 @@ VelocityCommand CombinedHoming::processSnapshot(double t_s, const Pose2& odom_po
   }
   has_last_step_ = true;
   last_step_direction_ = direction;
-  move_.start(t_s, odom_pose, step);
+  const bool reverse = options_.reverse_steps && std::abs(step.turn_rad) > 0.5 * kPi &&
+                       !avoidance_.sectors().obstacleBehind(ir, options_.move.obstacle_threshold);
+  if (reverse) step.turn_rad = wrapAngle(step.turn_rad + kPi);
+  move_.start(t_s, odom_pose, step, reverse);
   status_.phase = HomingPhase::kVisualStep;
   VelocityCommand command = move_.update(t_s, odom_pose, ir);
-  if (move_.status() == PolarMoveStatus::kDone) {
+  if (move_.status() == PolarMoveStatus::kDone || (reverse && move_.status() == PolarMoveStatus::kBlocked)) {
     enterStopping(t_s);
     return {};
   }
@@ -379,6 +385,7 @@ void parseCombinedHomingOptions(const YamlReader& c, CombinedHomingOptions* opti
   h.success_distance_ratio = c.unitDouble("success_distance_ratio", h.success_distance_ratio);
   h.reversal_step_factor = c.unitDouble("reversal_step_factor", h.reversal_step_factor);
   h.converged_step_m = c.nonNegativeDouble("converged_step_m", h.converged_step_m);
+  h.reverse_steps = c.optionalBool("reverse_steps", h.reverse_steps);
   h.success_iterations = c.positiveInt("success_iterations", h.success_iterations);
   h.max_iterations = c.positiveInt("max_iterations", h.max_iterations);
   h.max_avoidance_episodes = c.positiveInt("max_avoidance_episodes", h.max_avoidance_episodes);

@@ -70,7 +70,7 @@ std::string polarMotionProblem(const PolarMotion& motion) {
   return "";
 }
 
-void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& motion) {
+void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& motion, bool reverse) {
   if (!std::isfinite(t_s) || !finitePose(odom_pose)) {
     throw InvalidArgument("PolarMove::start: expected a finite time and odometry pose");
   }
@@ -81,9 +81,11 @@ void PolarMove::start(double t_s, const Pose2& odom_pose, const PolarMotion& mot
   const std::string why = polarMotionProblem(motion);
   if (!why.empty()) throw InvalidArgument("PolarMove::start: " + why);
   motion_ = {wrapAngle(motion.turn_rad), motion.distance_m};
+  reverse_ = reverse;
   origin_ = odom_pose.position();
-  // Eq. 3 (corrected): the goal is P ⊕ p.
+  // Eq. 3 (corrected): the goal is P ⊕ p; backing up, the goal lies behind the turned robot.
   target_ = applyMotion(odom_pose, motion);
+  if (reverse_) target_ = {2.0 * origin_.x() - target_.x, 2.0 * origin_.y() - target_.y, target_.theta};
   start_s_ = last_update_s_ = t_s;
   progress_m_ = 0.0;
   deflected_m_ = 0.0;
@@ -128,16 +130,19 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
     }
     status_ = PolarMoveStatus::kDriving;
   }
-  // Driving along the line origin + s·u, u the unit vector of the target heading.
-  const Eigen::Vector2d u(std::cos(target_.theta), std::sin(target_.theta));
+  // Driving along the line origin + s·u, u the unit vector of the target heading (of the opposite
+  // direction when backing up, the robot's rear leading).
+  const double travel_heading = reverse_ ? wrapAngle(target_.theta + kPi) : target_.theta;
+  const Eigen::Vector2d u(std::cos(travel_heading), std::sin(travel_heading));
   progress_m_ = (odom_pose.position() - origin_).dot(u);
   const double remaining = motion_.distance_m - progress_m_;
   if (remaining <= options_.distance_tolerance_m) {
     status_ = PolarMoveStatus::kDone;
     return {};
   }
-  if (sectors_.obstacleAhead(ir, options_.obstacle_threshold)) {
-    const double budget = options_.max_deflection_m - deflected_m_;  // none when off (0)
+  if (reverse_ ? sectors_.obstacleBehind(ir, options_.obstacle_threshold)
+               : sectors_.obstacleAhead(ir, options_.obstacle_threshold)) {
+    const double budget = reverse_ ? 0.0 : options_.max_deflection_m - deflected_m_;  // none when off (0)
     const int side = budget > 0.0 ? deflectionSide(ir) : 0;
     if (side == 0) {
       status_ = PolarMoveStatus::kBlocked;
@@ -150,9 +155,13 @@ VelocityCommand PolarMove::update(double t_s, const Pose2& odom_pose, const IrRe
   }
   const Eigen::Vector2d carrot = origin_ + (progress_m_ + options_.lookahead_m) * u;
   const Eigen::Vector2d to_carrot = carrot - odom_pose.position();
-  const double steer_error = wrapAngle(std::atan2(to_carrot.y(), to_carrot.x()) - odom_pose.theta);
-  const double v = std::clamp(options_.drive_gain_per_s * remaining, options_.min_drive_speed_m_per_s,
-                              options_.drive_speed_m_per_s);
+  // The leading end (the rear when backing up) is steered to the carrot: turning the body turns it
+  // the same way.
+  const double leading = reverse_ ? wrapAngle(odom_pose.theta + kPi) : odom_pose.theta;
+  const double steer_error = wrapAngle(std::atan2(to_carrot.y(), to_carrot.x()) - leading);
+  const double speed = std::clamp(options_.drive_gain_per_s * remaining, options_.min_drive_speed_m_per_s,
+                                  options_.drive_speed_m_per_s);
+  const double v = reverse_ ? -speed : speed;
   const double omega = std::clamp(options_.steer_gain_per_s * steer_error, -options_.max_turn_speed_rad_per_s,
                                   options_.max_turn_speed_rad_per_s);
   return {v, omega};

@@ -167,6 +167,18 @@ TEST(CombinedHoming, TheTrialsOwnStepsNeverSlideAside) {
   }
 }
 
+TEST(CombinedHoming, ReverseStepsIsReadFromTheHomingSection) {
+  EXPECT_FALSE(parseHomingControllerOptions(YamlReader(YAML::Load("{}"), "homing.yaml")).homing.reverse_steps);
+  EXPECT_TRUE(parseHomingControllerOptions(YamlReader(YAML::Load("{homing: {reverse_steps: true}}"), "homing.yaml"))
+                  .homing.reverse_steps);
+  try {
+    parseHomingControllerOptions(YamlReader(YAML::Load("{homing: {reverse_steps: 0.5}}"), "homing.yaml"));
+    FAIL() << "a number accepted for reverse_steps";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("reverse_steps"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ArcIncrementBetween, RecoversArcsExactly) {
   const Pose2 from{0.3, -0.7, 2.9};
   for (const BodyIncrement& inc :
@@ -336,18 +348,37 @@ class SinkHoming : public SnapshotHoming {
   Eigen::Vector2d sink_;
 };
 
-// Runs a trial against SinkHoming with an ideal unicycle; returns the final pose.
-Pose2 homeToSink(const CombinedHomingOptions& o, const Eigen::Vector2d& sink, HomingStatus* status) {
+// What a trial against SinkHoming did besides its end pose.
+struct SinkRun {
+  double turned_rad = 0.0;     // Σ |ω|·dt
+  double backed_m = 0.0;       // Σ distance driven with v < 0
+  bool backed_into_obstacle = false;  // v < 0 while the rear sensors read above the threshold
+};
+
+// Runs a trial against SinkHoming with an ideal unicycle; returns the final pose. `ir` gives the
+// readings at a pose (none by default).
+Pose2 homeToSink(const CombinedHomingOptions& o, const Eigen::Vector2d& sink, HomingStatus* status,
+                 SinkRun* run = nullptr,
+                 const std::function<IrReadings(const Pose2&)>& ir = [](const Pose2&) { return IrReadings(8, 0); }) {
   Pose2 pose;
   CombinedHoming c(kLayout, std::make_shared<SinkHoming>(&pose, sink), o, 1);
   c.start(0.0, pose, pattern());
-  const IrReadings ir(8, 0);
+  SinkRun r;
   for (int tick = 0; c.running() && tick < 100000; ++tick) {
     const StampedSnapshot s{tick * kDt, pattern()};
-    const VelocityCommand v = c.update(tick * kDt, pose, ir, &s);
+    const IrReadings readings = ir(pose);
+    const VelocityCommand v = c.update(tick * kDt, pose, readings, &s);
+    r.turned_rad += std::abs(v.omega_rad_per_s) * kDt;
+    if (v.v_m_per_s < 0.0) {
+      r.backed_m -= v.v_m_per_s * kDt;
+      if (c.avoidance().sectors().obstacleBehind(readings, o.move.obstacle_threshold)) {
+        r.backed_into_obstacle = true;
+      }
+    }
     pose = integrateArc(pose, {v.v_m_per_s * kDt, v.omega_rad_per_s * kDt});
   }
   *status = c.status();
+  if (run) *run = r;
   return pose;
 }
 
@@ -395,6 +426,66 @@ TEST(CombinedHoming, DampingDoesNotShortenStepsThatKeepTheirDirection) {
   EXPECT_EQ(s.reversals, 0);
   // Four 5 cm steps (the fifth estimate ends the trial before driving; each drive stops a little short).
   EXPECT_NEAR(end.x, 0.20, 0.01);
+}
+
+// reverse_steps: the same overshot sink, but a home direction behind the robot is driven backwards
+// after turning by its deviation from 180° - the dithering that half-turned on every step (and drifted
+// the odometry's heading by each half turn's encoder error) hardly turns at all.
+TEST(CombinedHoming, ReverseStepsBackUpInsteadOfTurningRound) {
+  const Eigen::Vector2d sink(0.12, 0.03);
+  HomingStatus forward, backing;
+  SinkRun f, b;
+  const Pose2 forward_end = homeToSink({}, sink, &forward, &f);
+  CombinedHomingOptions o;
+  o.reverse_steps = true;
+  const Pose2 backing_end = homeToSink(o, sink, &backing, &b);
+  // The trial is the same one - the steps still straddle the sink until the iterations run out ...
+  EXPECT_EQ(backing.reason, HomingFailure::kTooManyIterations);
+  EXPECT_EQ(backing.iterations, forward.iterations);
+  EXPECT_GT(backing.reversals, 30);
+  EXPECT_LT((backing_end.position() - sink).norm(), 0.06);
+  EXPECT_LT((forward_end.position() - sink).norm(), 0.06);
+  // ... but forwards it turned half round on nearly every step, backing up it turned only on the way in.
+  EXPECT_DOUBLE_EQ(f.backed_m, 0.0);
+  EXPECT_GT(f.turned_rad, 30 * (kPi - 0.3));
+  EXPECT_LT(b.turned_rad, 1.0);
+  EXPECT_GT(b.backed_m, 15 * 0.045);
+  EXPECT_NEAR(wrapAngle(backing_end.theta - std::atan2(sink.y(), sink.x())), 0.0, 0.1)
+      << "still facing the way it came";
+
+  // Something behind the robot: no backing up into it - it turns round as the paper's controller does.
+  const auto wall_behind = [](const Pose2&) {
+    IrReadings ir(8, 0);
+    ir[6] = ir[7] = 400;  // the two rear sensors
+    return ir;
+  };
+  HomingStatus walled;
+  SinkRun w;
+  homeToSink(o, sink, &walled, &w, wall_behind);
+  EXPECT_DOUBLE_EQ(w.backed_m, 0.0);
+  EXPECT_GT(w.turned_rad, 30 * (kPi - 0.3));
+  EXPECT_EQ(walled.avoidance_episodes, 0);
+}
+
+// A reverse step that the rear sensors stop ends like a step that arrived: the robot looks again;
+// it never backs into what they see, and the avoidance layer (which looks ahead) is not started.
+TEST(CombinedHoming, AnObstacleBehindEndsAReverseStepWithoutAvoidance) {
+  CombinedHomingOptions o;
+  o.reverse_steps = true;
+  HomingStatus s;
+  SinkRun r;
+  // The sink 20 cm behind the start; a wall appears behind the robot once it has backed 2 cm.
+  homeToSink(o, {-0.2, 0.0}, &s, &r, [](const Pose2& p) {
+    IrReadings ir(8, 0);
+    if (p.x < -0.02) ir[6] = ir[7] = 400;
+    return ir;
+  });
+  EXPECT_FALSE(r.backed_into_obstacle);
+  EXPECT_GT(r.backed_m, 0.015);
+  EXPECT_EQ(s.avoidance_episodes, 0);
+  EXPECT_EQ(s.reason, HomingFailure::kTooManyIterations);
+  // Then (rear blocked) it turned round once and stepped forwards towards the sink.
+  EXPECT_GT(r.turned_rad, kPi - 0.1);
 }
 
 TEST(CombinedHoming, FailsAfterRepeatedAvoidance) {

@@ -31,10 +31,10 @@ struct MoveRun {
 // `ir_at(pose, progress)` gives the readings.
 template <typename IrAt>
 MoveRun execute(PolarMove* move, const Pose2& start, const PolarMotion& motion, IrAt ir_at,
-                int max_ticks = 4000) {
+                int max_ticks = 4000, bool reverse = false) {
   MoveRun run;
   run.pose = start;
-  move->start(0.0, start, motion);
+  move->start(0.0, start, motion, reverse);
   for (; run.ticks < max_ticks && move->running(); ++run.ticks) {
     run.t = run.ticks * kDt;
     const IrReadings ir = ir_at(run.pose, move->progress_m());
@@ -98,6 +98,53 @@ TEST(PolarMove, TurnsThenDrivesTheCommandedVector) {
     EXPECT_LT(std::abs(u.x() * d.y() - u.y() * d.x()), tol_heading * p.distance_m + 1e-4);
     EXPECT_EQ(move.update(run.t + kDt, run.pose, kClear).v_m_per_s, 0.0);  // finished: zero
   }
+}
+
+// reverse: turn to θ + turn as before, then back the distance along the line behind the robot; the
+// rear sensors stop it, the front ones do not.
+TEST(PolarMove, BacksUpTheDistanceWhenReversed) {
+  PolarMove move(kSectors, {});
+  const double tol_distance = move.options().distance_tolerance_m + move.options().min_drive_speed_m_per_s * kDt;
+  const Pose2 start{0.3, -0.2, 0.4};
+  for (const PolarMotion& p : {PolarMotion{0.5, 0.08}, PolarMotion{-1.2, 0.03}, PolarMotion{0.0, 0.2}}) {
+    double min_v = 0.0, max_v = 0.0;
+    const MoveRun run = execute(&move, start, p, [&](const Pose2&, double) { return kClear; }, 4000, true);
+    ASSERT_EQ(move.status(), PolarMoveStatus::kDone) << p.turn_rad;
+    EXPECT_TRUE(move.reverse());
+    const double heading = wrapAngle(start.theta + p.turn_rad);
+    EXPECT_NEAR(wrapAngle(run.pose.theta - heading), 0.0, move.options().heading_tolerance_rad + 0.01);
+    const Eigen::Vector2d u(std::cos(heading), std::sin(heading));
+    const Eigen::Vector2d d = run.pose.position() - start.position();
+    EXPECT_NEAR(d.dot(u), -p.distance_m, tol_distance + 1e-9) << "behind the turned robot";
+    EXPECT_LT(std::abs(u.x() * d.y() - u.y() * d.x()), 0.02 * p.distance_m + 1e-4);
+    EXPECT_NEAR((move.target().position() - (start.position() - p.distance_m * u)).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(move.progress_m(), p.distance_m, tol_distance + 1e-9);
+    // The commands: in place, then backwards.
+    PolarMove again(kSectors, {});
+    again.start(0.0, start, p, true);
+    Pose2 pose = start;
+    for (int i = 0; i < 4000 && again.running(); ++i) {
+      const VelocityCommand c = again.update(i * kDt, pose, kClear);
+      min_v = std::min(min_v, c.v_m_per_s);
+      max_v = std::max(max_v, c.v_m_per_s);
+      pose = integrateArc(pose, {c.v_m_per_s * kDt, c.omega_rad_per_s * kDt});
+    }
+    EXPECT_LT(min_v, -0.5 * move.options().drive_speed_m_per_s);
+    EXPECT_EQ(max_v, 0.0);
+  }
+  // Something in front does not stop a reverse move; something behind does, after 3 cm.
+  IrReadings front = kClear;
+  front[2] = front[3] = 900;
+  execute(&move, start, {0.0, 0.06}, [&](const Pose2&, double) { return front; }, 4000, true);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kDone);
+  execute(&move, start, {0.0, 0.06}, seenFrom({6}, 0.03), 4000, true);
+  EXPECT_EQ(move.status(), PolarMoveStatus::kBlocked);
+  EXPECT_GT(move.progress_m(), 0.03);
+  EXPECT_LT(move.progress_m(), 0.03 + 2 * move.options().drive_speed_m_per_s * kDt + 1e-9);
+  // The next forward start is a forward move again, and the rear sensors do not stop it.
+  execute(&move, start, {0.0, 0.06}, seenFrom({6, 7}, 0.0));
+  EXPECT_FALSE(move.reverse());
+  EXPECT_EQ(move.status(), PolarMoveStatus::kDone);
 }
 
 TEST(PolarMove, TurnsTheShortWayInPlace) {

@@ -78,6 +78,12 @@ struct CombinedHomingOptions {
   // Once the damped step would be shorter than this, the robot stands where the home vectors meet and
   // the trial ends there as a success (0: never; only reached after a reversal).
   double converged_step_m = 0.0;
+  // A visual step whose home direction lies behind the robot (more than 90° off its heading) backs up
+  // instead of turning round, when the rear sensors see nothing: a robot dithering about the home
+  // snapshot's place turns by the deviation from 180° instead of half a turn per step, and the
+  // odometry's heading drift, which grows with every radian turned, with it (false: always turn to the
+  // home direction, the paper).
+  bool reverse_steps = false;
   int max_avoidance_episodes = 3;
   double settle_s = 0.2;                 // after the stop, before a snapshot counts as taken "after stopping"
   double snapshot_timeout_s = 2.0;       // waiting longer than this for a fresh snapshot fails the trial
@@ -88,7 +94,8 @@ struct CombinedHomingOptions {
 };
 
 // Reads a homing section (landmark_distance_m, step_gain, max_step_m, success_distance_ratio,
-// success_iterations, max_iterations, max_avoidance_episodes, settle_s, snapshot_timeout_s) over
+// success_iterations, max_iterations, reversal_step_factor, converged_step_m, reverse_steps,
+// max_avoidance_episodes, settle_s, snapshot_timeout_s) over
 // *options; refuses other keys.
 void parseCombinedHomingOptions(const YamlReader& r, CombinedHomingOptions* options);
 

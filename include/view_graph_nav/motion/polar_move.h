@@ -71,8 +71,10 @@ class PolarMove {
   PolarMove(const IrSectors& sectors, const PolarMoveOptions& options);
 
   // Starts the move p = (turn, distance) from the odometry pose at time t_s. Throws InvalidArgument
-  // for a non-finite motion or pose, or a negative distance.
-  void start(double t_s, const Pose2& odom_pose, const PolarMotion& motion);
+  // for a non-finite motion or pose, or a negative distance. `reverse`: after the turn the robot
+  // backs the distance along the line behind it (the target heading unchanged), and the rear
+  // sensors, not the front ones, stop it; no deflection.
+  void start(double t_s, const Pose2& odom_pose, const PolarMotion& motion, bool reverse = false);
   // Starts the move that reaches `goal_odom` (odometry frame): turn to its bearing, drive its distance.
   void startTowards(double t_s, const Pose2& odom_pose, const Eigen::Vector2d& goal_odom);
   // One control step: the command for the latest odometry pose and IR readings. Zero once finished.
@@ -91,6 +93,7 @@ class PolarMove {
   }
   // The commanded motion and its target (odometry frame: goal position, target heading).
   PolarMotion motion() const { return motion_; }
+  bool reverse() const { return reverse_; }
   Pose2 target() const { return target_; }
   // Distance covered along the line so far (may exceed the commanded distance by the overshoot), and
   // what is left of the commanded distance (the Move action's feedback).
@@ -113,6 +116,7 @@ class PolarMove {
   PolarMoveOptions options_;
   PolarMoveStatus status_ = PolarMoveStatus::kIdle;
   PolarMotion motion_;
+  bool reverse_ = false;
   Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();  // start position of the line (odometry frame)
   Pose2 target_;
   double start_s_ = 0.0;
