@@ -2,6 +2,7 @@
 // between a node's edges, dead ends and the directions its legs found closed, with the extension limits
 // — and the bearings and open angle the next leg is chosen from. Route learning is in
 // exploration_planner.cpp and exploration_legs.cpp, route following in exploration_route_following.cpp.
+#include <algorithm>
 #include <cmath>
 
 #include "view_graph_nav/exploration/exploration_planner.h"
@@ -19,9 +20,8 @@ bool ExplorationPlanner::extendable(NodeId node) {
 }
 
 int ExplorationPlanner::extendableCount() {
-  int count = 0;
-  for (const ViewNode& n : mapper_->graph().nodes()) count += extendable(n.id) ? 1 : 0;
-  return count;
+  const std::vector<NodeState> states = nodeStates();
+  return static_cast<int>(std::count(states.begin(), states.end(), NodeState::kExtendable));
 }
 
 std::vector<ExplorationPlanner::NodeState> ExplorationPlanner::nodeStates() {

@@ -239,22 +239,7 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
   refreshPoseChange();
 
   // One pass through the phases; a phase that ends falls through to the next in the same tick.
-  // Subsumption: avoidance (when forced by a blocked move) suppresses both homing layers.
-  auto handleMove = [&](VelocityCommand command) -> VelocityCommand {
-    switch (move_.status()) {
-      case PolarMoveStatus::kDone: enterStopping(t_s); return {};
-      case PolarMoveStatus::kBlocked:
-        // Backing up, the rear sensors stopped the step: the robot stands clear, look again.
-        if (move_.reverse()) { enterStopping(t_s); return {}; }
-        [[fallthrough]];
-      case PolarMoveStatus::kTimedOut:
-        resume_metric_ = status_.phase == HomingPhase::kMetricVector;
-        startAvoidance(t_s, ir);
-        return avoidance_.update(t_s, ir);
-      default: return command;
-    }
-  };
-
+  auto handleMove = [&](VelocityCommand command) { return afterMoveUpdate(t_s, ir, command); };
   switch (status_.phase) {
     case HomingPhase::kMetricVector: {
       status_.home_vector = vectorTo(odom_pose, *metric_goal_);
@@ -299,6 +284,25 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
     case HomingPhase::kFinished: break;
   }
   return {};
+}
+
+VelocityCommand CombinedHoming::afterMoveUpdate(double t_s, const IrReadings& ir, VelocityCommand command) {
+  // Subsumption: avoidance (when forced by a blocked move) suppresses both homing layers.
+  switch (move_.status()) {
+    case PolarMoveStatus::kDone: enterStopping(t_s); return {};
+    case PolarMoveStatus::kBlocked:
+      // Backing up, the rear sensors stopped the step: the robot stands clear, look again.
+      if (move_.reverse()) {
+        enterStopping(t_s);
+        return {};
+      }
+      [[fallthrough]];
+    case PolarMoveStatus::kTimedOut:
+      resume_metric_ = status_.phase == HomingPhase::kMetricVector;
+      startAvoidance(t_s, ir);
+      return avoidance_.update(t_s, ir);
+    default: return command;
+  }
 }
 
 VelocityCommand CombinedHoming::processSnapshot(double t_s, const Pose2& odom_pose, const IrReadings& ir,
@@ -364,17 +368,7 @@ VelocityCommand CombinedHoming::processSnapshot(double t_s, const Pose2& odom_po
   if (reverse) step.turn_rad = wrapAngle(step.turn_rad + kPi);
   move_.start(t_s, odom_pose, step, reverse);
   status_.phase = HomingPhase::kVisualStep;
-  VelocityCommand command = move_.update(t_s, odom_pose, ir);
-  if (move_.status() == PolarMoveStatus::kDone || (reverse && move_.status() == PolarMoveStatus::kBlocked)) {
-    enterStopping(t_s);
-    return {};
-  }
-  if (move_.status() == PolarMoveStatus::kBlocked) {
-    resume_metric_ = false;
-    startAvoidance(t_s, ir);
-    command = avoidance_.update(t_s, ir);
-  }
-  return command;
+  return afterMoveUpdate(t_s, ir, move_.update(t_s, odom_pose, ir));
 }
 
 void parseCombinedHomingOptions(const YamlReader& c, CombinedHomingOptions* options) {

@@ -221,6 +221,10 @@ class CombinedHoming {
  private:
   void enterStopping(double t_s);
   void startAvoidance(double t_s, const IrReadings& ir);
+  // After a move_.update() of the metric vector or a visual step: a finished step stops to look again
+  // (also a reverse step the rear sensors stopped), a blocked or timed-out move hands over to the
+  // avoidance layer, a running one passes `command` on.
+  VelocityCommand afterMoveUpdate(double t_s, const IrReadings& ir, VelocityCommand command);
   VelocityCommand processSnapshot(double t_s, const Pose2& odom_pose, const IrReadings& ir,
                                   const StampedSnapshot& snapshot);
   void succeed(double t_s, const Snapshot& current);
