@@ -1,12 +1,16 @@
-// The measurements of a leg (§3, §4): route learning's node recording, an arrival at a node by homing,
-// and what both add to the mapper — the leg's pose relation and heading, and with the previous leg the
-// triplet; a leg measured from or to a node reached by homing carries the homing's arrival error there.
+// The measurements of a leg (§3, §4): route learning's node recording, an arrival at a node by homing
+// (or by odometry, back along a short blocked leg), and what both add to the mapper — the leg's pose
+// relation and heading, and with the previous leg the triplet; a leg measured from or to a node reached
+// by homing carries the homing's arrival error there.
 // The planner's decisions are in exploration_planner.cpp and exploration_route_following.cpp.
 #include <algorithm>
+#include <cmath>
 
 #include "view_graph_nav/exploration/exploration_planner.h"
 
+#include "view_graph_nav/core/errors.h"
 #include "view_graph_nav/graph/measurements.h"
+#include "view_graph_nav/vision/snapshot_ops.h"
 #include "planner_detail.h"
 
 namespace vgn {
@@ -94,7 +98,7 @@ void ExplorationPlanner::recordNode(const Snapshot& view) {
   chain_heading_map_rad_ = leg_direction_map_rad_;
 }
 
-void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
+void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad, bool homed) {
   const ViewEdge* before = leg_start_ >= 0 && leg_start_ != node ? mapper_->graph().findEdge(leg_start_, node) : nullptr;
   const bool new_edge = leg_start_ >= 0 && leg_start_ != node && before == nullptr;
   if ((pending_.step == ExplorationStep::kVerify || options_.retry_failed_edges) && before != nullptr &&
@@ -110,7 +114,7 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   linkLeg(node, heading_offset_rad, options_.heading_offset_variance_rad2, true);
   if (new_edge) ++status_.loop_closures;
   mapper_->recalibrate(node, last_odom_, recalibrationOffset(node, heading_offset_rad));
-  resetLegAt(node, heading_offset_rad, options_.heading_offset_variance_rad2, true);
+  resetLegAt(node, heading_offset_rad, options_.heading_offset_variance_rad2, homed);
   status_.current_node = node;
   localize_attempts_ = 0;
   lost_nodes_in_a_row_ = 0;
@@ -119,6 +123,20 @@ void ExplorationPlanner::arriveAt(NodeId node, double heading_offset_rad) {
   avoidance_failures_in_a_row_ = 0;
   failed_targets_.clear();
   recognised_leg_ = false;
+}
+
+void ExplorationPlanner::returnedByOdometry(const Snapshot& view) {
+  const NodeId node = leg_start_;
+  status_.current_node = node;  // the integrator's heading stands unless υ is usable
+  double upsilon = 0.0;
+  try {
+    upsilon = headingOffset(view, leg_start_view_);
+  } catch (const InvalidArgument&) {
+    return;
+  }
+  const double turn = wrapAngle(mapper_->graph().node(node).pose.theta + upsilon - mapPose().theta);
+  if (options_.max_recalibration_turn_rad > 0.0 && std::abs(turn) > options_.max_recalibration_turn_rad) return;
+  arriveAt(node, upsilon, leg_start_homed_);  // the robot stands where it stood when the leg began
 }
 
 }  // namespace vgn

@@ -70,6 +70,7 @@ void ExplorationOptions::validate() const {
   }
   requireAtLeast(kWhere, "escape_retry_turns", escape_retry_turns, 0);
   requireNonNegative(kWhere, "max_record_proximity", max_record_proximity);
+  requireNonNegative(kWhere, "odometry_return_m", odometry_return_m);
   requireNonNegative(kWhere, "homing_position_stddev_m", homing_position_stddev_m);
   if (!(max_recalibration_turn_rad >= 0.0 && max_recalibration_turn_rad <= kPi)) {
     throwExpected(kWhere, "max_recalibration_turn", "an angle in [0, 180] degrees (0 = off)",
@@ -133,6 +134,7 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.max_escape_distance_m = r.optionalDouble("max_escape_distance_m", o.max_escape_distance_m);
   o.escape_retry_turns = r.optionalInt("escape_retry_turns", o.escape_retry_turns);
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
+  o.odometry_return_m = r.optionalDouble("odometry_return_m", o.odometry_return_m);
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));
   o.recalibration_gate_sigma = r.optionalDouble("recalibration_gate_sigma", o.recalibration_gate_sigma);

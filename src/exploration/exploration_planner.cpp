@@ -19,6 +19,7 @@ namespace {
 
 constexpr int kMaxMapperWaits = 120;           // consecutive kWait answers before giving up
 constexpr double kDuplicateDeadEndRad = degToRad(10.0);
+constexpr double kNegligibleReturnM = 0.005;    // odometry_return_m: a leg this short needs no move back
 
 }  // namespace
 
@@ -91,6 +92,7 @@ void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::
   pending_ = {};
   recognised_ = -1;
   record_pending_ = false;
+  odometry_return_ = false;
   chain_ = false;
   route_.clear();
   localize_attempts_ = 0;
@@ -384,7 +386,13 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
   const bool lateral = bypass_lateral_;
   bypass_lateral_ = false;
   pending_.type = ExplorationRequest::Type::kWait;  // consumed
+  const bool odometry_return = odometry_return_;
+  odometry_return_ = false;
   if (escape) {
+    if (odometry_return && result == MoveResult::kReached && leg_start_ >= 0) {
+      returnedByOdometry(view);  // back where the leg started, by the leg's own integrator
+      return;
+    }
     status_.current_node = -1;  // re-localise next
     if (step == ExplorationStep::kRelocalize && result == MoveResult::kBlocked &&
         escape_turns_ < options_.escape_retry_turns) {
@@ -448,8 +456,15 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
     ++failed_extensions_[start];
     status_.current_node = -1;
     // Back along the leg first (the way is known to be free; a homing trial that starts in front of the
-    // obstacle would begin with an avoidance episode), then home to the node.
-    const double back = relative_.pose().position().norm() - options_.min_recognition_distance_m;
+    // obstacle would begin with an avoidance episode), then home to the node — or, within
+    // odometry_return_m of it, all the way back by odometry and no trial.
+    const double out = relative_.pose().position().norm();
+    const bool by_odometry = options_.odometry_return_m > 0.0 && out <= options_.odometry_return_m;
+    if (by_odometry && out < kNegligibleReturnM) {
+      returnedByOdometry(view);  // the leg never left the node
+      return;
+    }
+    const double back = by_odometry ? out : out - options_.min_recognition_distance_m;
     if (back > 0.0) {
       ExplorationRequest r;
       r.type = ExplorationRequest::Type::kMove;
@@ -458,7 +473,9 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       r.move.distance_m = back;
       r.watch = false;
       r.step = ExplorationStep::kReturn;
-      r.description = "back along the leg to " + nodeName(start) + " after an obstacle";
+      r.description = "back along the leg to " + nodeName(start) + (by_odometry ? " by odometry" : "") +
+                      " after an obstacle";
+      odometry_return_ = by_odometry;
       queued_ = r;
     } else {
       queued_ = homeTo(start, ExplorationStep::kReturn, "return to " + nodeName(start) + " after an obstacle");

@@ -134,13 +134,17 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
   EXPECT_NEAR(parseExplorationOptions(YamlReader(YAML::Load("{max_extension_heading_stddev_deg: 3}"), "test.yaml"))
                   .max_extension_heading_stddev_rad,
               degToRad(3.0), 1e-12);
+  EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).odometry_return_m, 0.0);
+  EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{odometry_return_m: 0.06}"), "test.yaml"))
+                       .odometry_return_m,
+                   0.06);
   EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).recalibration_gate_sigma, 0.0);
   EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{recalibration_gate_sigma: 3}"), "test.yaml"))
                        .recalibration_gate_sigma,
                    3.0);
   for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}",
                               "{max_failed_extensions: -1}", "{max_extension_heading_stddev_deg: -1}",
-                              "{recalibration_gate_sigma: -2}"}) {
+                              "{recalibration_gate_sigma: -2}", "{odometry_return_m: -0.01}"}) {
     try {
       parseExplorationOptions(YamlReader(YAML::Load(refused), "test.yaml"));
       FAIL() << refused;
@@ -150,7 +154,8 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
       EXPECT_TRUE(what.find("recalibration") != std::string::npos || what.find("escape_turn") != std::string::npos ||
                   what.find("localize_choice") != std::string::npos ||
                   what.find("max_failed_extensions") != std::string::npos ||
-                  what.find("max_extension_heading_stddev") != std::string::npos)
+                  what.find("max_extension_heading_stddev") != std::string::npos ||
+                  what.find("odometry_return_m") != std::string::npos)
           << what;
     }
   }
@@ -247,6 +252,117 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
   ASSERT_EQ(again.type, ExplorationRequest::Type::kMove);
   EXPECT_GT(std::abs(wrapAngle(again.move.turn_rad + p.mapPose().theta)), degToRad(90.0))
       << "the dead end closes the old direction";
+}
+
+// odometry_return_m: a leg blocked within that distance of its node goes all the way back by odometry,
+// and the robot stands at the node again without a homing trial; the view there against the node's
+// snapshot gives υ (eq. 15), which re-anchors the heading as a trial's end would.
+TEST_F(Planner, ALegBlockedNearItsNodeGoesBackByOdometryAndItsViewReanchorsTheHeading) {
+  ExplorationOptions o = testOptions();
+  o.odometry_return_m = 0.06;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  const Pose2 hit = driveStraight(&p, &t, {}, 0.04);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, graph_mapper, t);
+  EXPECT_NEAR(std::abs(back.move.turn_rad), kPi, 1e-9);
+  EXPECT_NEAR(back.move.distance_m, 0.04, 1e-9) << "the whole way, not what is beyond the recognition distance";
+  // The encoders count 0.05 rad more than the robot turned; the view at the node is the snapshot turned
+  // round (υ = π).
+  const Pose2 turned = turnInPlace(&p, &t, hit, back.move.turn_rad + 0.05);
+  driveStraight(&p, &t, turned, back.move.distance_m);
+  EXPECT_NEAR(wrapAngle(p.mapPose().theta - kPi), 0.05, 1e-9);
+  p.onMoveFinished(t, MoveResult::kReached, rotated(view(0), kPi));
+  EXPECT_EQ(p.status().current_node, 0);
+  EXPECT_EQ(p.status().homing_trials, 0);
+  EXPECT_NEAR(wrapAngle(p.mapPose().theta - kPi), 0.0, 1e-6) << "re-anchored by the view";
+  EXPECT_NEAR(p.legPose().position().norm(), 0.0, 1e-12) << "a new leg from the node";
+  const ExplorationRequest again = p.next(t, view(0));
+  ASSERT_EQ(again.type, ExplorationRequest::Type::kMove) << "no homing trial";
+  EXPECT_TRUE(again.watch);
+  EXPECT_EQ(again.step, ExplorationStep::kExtend);
+}
+
+// A view that would turn the heading by more than max_recalibration_turn: the integrator's heading
+// stands and its leg runs on, so the next leg is measured from where the first one started.
+TEST_F(Planner, AnOdometryReturnWhoseViewDisagreesKeepsTheIntegratorsLeg) {
+  ExplorationOptions o = testOptions();
+  o.odometry_return_m = 0.06;
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  const Pose2 hit = driveStraight(&p, &t, {}, 0.04);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, graph_mapper, t);
+  const Pose2 turned = turnInPlace(&p, &t, hit, back.move.turn_rad);
+  const Pose2 returned = driveStraight(&p, &t, turned, 0.03);  // the odometry says 1 cm short of the node
+  p.onMoveFinished(t, MoveResult::kReached, view(0));  // υ = 0 while the robot faces back: a 180° turn
+  EXPECT_EQ(p.status().current_node, 0);
+  EXPECT_NEAR(p.legPose().x, 0.01, 1e-9) << "the leg's integrator was not reset";
+  const ExplorationRequest again = p.next(t, view(0));
+  ASSERT_EQ(again.type, ExplorationRequest::Type::kMove) << "no homing trial";
+  EXPECT_EQ(again.step, ExplorationStep::kExtend);
+  // The next leg records node 1; its relation starts at node 0's place, not where the robot turned.
+  const Pose2 facing = turnInPlace(&p, &t, returned, again.move.turn_rad);
+  driveStraight(&p, &t, facing, o.max_node_distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(1));
+  ASSERT_EQ(graph_mapper.graph().poseRelations().size(), 1u);
+  const PoseRelation& rel = graph_mapper.graph().poseRelations()[0];
+  const Pose2 node1 = applyMotion(facing, {0.0, o.max_node_distance_m});
+  EXPECT_NEAR(rel.delta.x, node1.x, 1e-9);
+  EXPECT_NEAR(rel.delta.y, node1.y, 1e-9);
+  EXPECT_NEAR(std::abs(node1.x), o.max_node_distance_m - 0.01, 0.005) << "the extension left along the gap";
+}
+
+TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBackToHoming) {
+  ExplorationOptions o = testOptions();
+  o.odometry_return_m = 0.06;
+  {
+    ExplorationPlanner p(o, &mapper, 1);
+    double t = 0.0;
+    p.start(t, {}, Eigen::Matrix3d::Zero());
+    p.next(t, view(0));
+    driveStraight(&p, &t, {}, 0.002);  // blocked at once
+    p.onMoveFinished(t, MoveResult::kBlocked, view(0));
+    EXPECT_EQ(p.status().current_node, 0);
+    const ExplorationRequest r = p.next(t, view(0));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
+    EXPECT_TRUE(r.watch) << "the next extension, no move back and no trial";
+    EXPECT_EQ(r.step, ExplorationStep::kExtend);
+  }
+  GraphMapper other;
+  InProcessMapper other_mapper{&other};
+  ExplorationPlanner p(o, &other_mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  const Pose2 hit = driveStraight(&p, &t, {}, 0.05);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, other, t);
+  driveStraight(&p, &t, turnInPlace(&p, &t, hit, back.move.turn_rad), 0.01);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  EXPECT_EQ(p.status().current_node, -1);
+  const ExplorationRequest r = p.next(t, view(3));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.node, 0);
+  EXPECT_EQ(r.step, ExplorationStep::kReturn);
+}
+
+TEST_F(Planner, WithoutOdometryReturnALegBlockedNearItsNodeIsAHomingTrial) {
+  ExplorationPlanner p(testOptions(), &mapper, 1);  // odometry_return_m 0: the paper
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, 0.04);
+  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+  EXPECT_EQ(p.status().current_node, -1);
+  const ExplorationRequest r = p.next(t, view(3));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.node, 0);
+  EXPECT_EQ(r.step, ExplorationStep::kReturn);
 }
 
 // Bypass (max_bypass_steps): the leg of node 0 (towards 0 rad) is blocked 10 cm out. Returns the pose

@@ -121,6 +121,14 @@ struct ExplorationOptions {
   // many times (0: off): a robot in a corner faces each way once before it re-localises from there.
   int escape_retry_turns = 0;
   double max_record_proximity = 60.0;  // raw IR counts (the avoidance's clear threshold)
+  // Extends the paper (0 = off: every return after a blocked leg is a homing trial): a leg blocked within
+  // this distance of its start node (by the leg's path integrator) goes back along the leg by odometry
+  // alone and stands at the node again without a homing trial's steps: the heading offset υ of the view
+  // there against the node's snapshot (eq. 15) recalibrates the robot as a trial's end would. Over a few
+  // centimetres the integrator is far more precise than homing, whose steps near the obstacle that
+  // blocked the leg (a node in a gap) end in repeated avoidance. A return move that is blocked itself
+  // falls back to the homing trial.
+  double odometry_return_m = 0.0;
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
   std::string optimize_method = "se2";
@@ -332,7 +340,12 @@ class ExplorationPlanner {
   std::optional<ExplorationRequest> anchorLoop(NodeId node);
 
   void recordNode(const Snapshot& view);
-  void arriveAt(NodeId node, double heading_offset_rad);
+  // homed: the robot's place is the homing's end (false: where the node was recorded).
+  void arriveAt(NodeId node, double heading_offset_rad, bool homed = true);
+  // odometry_return_m: the robot is back at leg_start_ by the leg's integrator; υ from `view` (eq. 15)
+  // re-anchors its heading there as a homing trial's end would, unless the match is unusable or would
+  // turn the heading by more than max_recalibration_turn (then the integrator's heading stands).
+  void returnedByOdometry(const Snapshot& view);
   // The heading offset to recalibrate with at `node` (υ itself unless fused; heading_fusion.h), and
   // the robot's heading variance after it.
   double recalibrationOffset(NodeId node, double heading_offset_rad);
@@ -410,6 +423,7 @@ class ExplorationPlanner {
   int bypass_steps_ = 0;         // steps aside the running leg has taken (max_bypass_steps)
   double bypass_side_ = 1.0;     // +1: to the left of the leg, −1: to the right
   bool bypass_lateral_ = false;  // the move in flight is a step aside
+  bool odometry_return_ = false;  // the move in flight goes back to leg_start_ by odometry (odometry_return_m)
   std::optional<Leg> previous_leg_;
   ExplorationRequest pending_;                 // the request in flight
   std::optional<ExplorationRequest> queued_;   // decided by an outcome, returned by the next next()
