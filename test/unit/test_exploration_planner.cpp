@@ -254,19 +254,30 @@ TEST_F(Planner, ObstacleBeforeTheNextNodeIsADeadEndAndTheRobotReturns) {
       << "the dead end closes the old direction";
 }
 
+ExplorationOptions odometryReturnOptions() {
+  ExplorationOptions o = testOptions();
+  o.odometry_return_m = 0.06;
+  return o;
+}
+
+// odometry_return_m: the leg of node 0 (towards 0 rad) is blocked `out` along it. Returns the request
+// after the dead end (the move back) and the pose where the leg was blocked.
+ExplorationRequest blockedOut(ExplorationPlanner* p, const GraphMapper& g, double* t, double out, Pose2* hit) {
+  p->start(*t, {}, Eigen::Matrix3d::Zero());
+  p->next(*t, view(0));
+  *hit = driveStraight(p, t, {}, out);
+  p->onMoveFinished(*t, MoveResult::kBlocked, view(3));
+  return deadEndAtNodeZeroAndBack(p, g, *t);
+}
+
 // odometry_return_m: a leg blocked within that distance of its node goes all the way back by odometry,
 // and the robot stands at the node again without a homing trial; the view there against the node's
 // snapshot gives υ (eq. 15), which re-anchors the heading as a trial's end would.
 TEST_F(Planner, ALegBlockedNearItsNodeGoesBackByOdometryAndItsViewReanchorsTheHeading) {
-  ExplorationOptions o = testOptions();
-  o.odometry_return_m = 0.06;
-  ExplorationPlanner p(o, &mapper, 1);
+  ExplorationPlanner p(odometryReturnOptions(), &mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  const Pose2 hit = driveStraight(&p, &t, {}, 0.04);
-  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
-  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, graph_mapper, t);
+  Pose2 hit;
+  const ExplorationRequest back = blockedOut(&p, graph_mapper, &t, 0.04, &hit);
   EXPECT_NEAR(std::abs(back.move.turn_rad), kPi, 1e-9);
   EXPECT_NEAR(back.move.distance_m, 0.04, 1e-9) << "the whole way, not what is beyond the recognition distance";
   // The encoders count 0.05 rad more than the robot turned; the view at the node is the snapshot turned
@@ -288,15 +299,11 @@ TEST_F(Planner, ALegBlockedNearItsNodeGoesBackByOdometryAndItsViewReanchorsTheHe
 // A view that would turn the heading by more than max_recalibration_turn: the integrator's heading
 // stands and its leg runs on, so the next leg is measured from where the first one started.
 TEST_F(Planner, AnOdometryReturnWhoseViewDisagreesKeepsTheIntegratorsLeg) {
-  ExplorationOptions o = testOptions();
-  o.odometry_return_m = 0.06;
+  const ExplorationOptions o = odometryReturnOptions();
   ExplorationPlanner p(o, &mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  const Pose2 hit = driveStraight(&p, &t, {}, 0.04);
-  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
-  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, graph_mapper, t);
+  Pose2 hit;
+  const ExplorationRequest back = blockedOut(&p, graph_mapper, &t, 0.04, &hit);
   const Pose2 turned = turnInPlace(&p, &t, hit, back.move.turn_rad);
   const Pose2 returned = driveStraight(&p, &t, turned, 0.03);  // the odometry says 1 cm short of the node
   p.onMoveFinished(t, MoveResult::kReached, view(0));  // υ = 0 while the robot faces back: a 180° turn
@@ -318,8 +325,7 @@ TEST_F(Planner, AnOdometryReturnWhoseViewDisagreesKeepsTheIntegratorsLeg) {
 }
 
 TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBackToHoming) {
-  ExplorationOptions o = testOptions();
-  o.odometry_return_m = 0.06;
+  const ExplorationOptions o = odometryReturnOptions();
   {
     ExplorationPlanner p(o, &mapper, 1);
     double t = 0.0;
@@ -337,11 +343,8 @@ TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBack
   InProcessMapper other_mapper{&other};
   ExplorationPlanner p(o, &other_mapper, 1);
   double t = 0.0;
-  p.start(t, {}, Eigen::Matrix3d::Zero());
-  p.next(t, view(0));
-  const Pose2 hit = driveStraight(&p, &t, {}, 0.05);
-  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
-  const ExplorationRequest back = deadEndAtNodeZeroAndBack(&p, other, t);
+  Pose2 hit;
+  const ExplorationRequest back = blockedOut(&p, other, &t, 0.05, &hit);
   driveStraight(&p, &t, turnInPlace(&p, &t, hit, back.move.turn_rad), 0.01);
   p.onMoveFinished(t, MoveResult::kBlocked, view(3));
   EXPECT_EQ(p.status().current_node, -1);
