@@ -134,9 +134,15 @@ void ExplorationPlanner::returnedByOdometry(const Snapshot& view) {
   } catch (const InvalidArgument&) {
     return;
   }
-  const double turn = wrapAngle(mapper_->graph().node(node).pose.theta + upsilon - mapPose().theta);
-  if (options_.max_recalibration_turn_rad > 0.0 && std::abs(turn) > options_.max_recalibration_turn_rad) return;
-  arriveAt(node, upsilon, leg_start_homed_);  // the robot stands where it stood when the leg began
+  try {
+    const double turn = wrapAngle(mapper_->graph().node(node).pose.theta + upsilon - mapPose().theta);
+    if (options_.max_recalibration_turn_rad > 0.0 && std::abs(turn) > options_.max_recalibration_turn_rad) return;
+    arriveAt(node, upsilon, leg_start_homed_);  // the robot stands where it stood when the leg began
+  } catch (const MapperUnavailable& e) {
+    noteError(e);  // not recalibrated: the integrator's leg runs on
+  } catch (const InvalidArgument& e) {
+    noteError(e);
+  }
 }
 
 }  // namespace vgn

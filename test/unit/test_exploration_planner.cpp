@@ -324,6 +324,33 @@ TEST_F(Planner, AnOdometryReturnWhoseViewDisagreesKeepsTheIntegratorsLeg) {
   EXPECT_NEAR(std::abs(node1.x), o.max_node_distance_m - 0.01, 0.005) << "the extension left along the gap";
 }
 
+// A mapper that stops answering recalibrate when told to.
+class RecalibrationFails : public InProcessMapper {
+ public:
+  using InProcessMapper::InProcessMapper;
+  void recalibrate(NodeId node, const Pose2& odometry_pose, double heading_offset_rad) override {
+    if (down) throw MapperUnavailable("graph_mapper: recalibrate did not answer");
+    InProcessMapper::recalibrate(node, odometry_pose, heading_offset_rad);
+  }
+  bool down = false;
+};
+
+TEST(PlannerOdometryReturn, AMapperThatDoesNotAnswerLeavesTheIntegratorsHeading) {
+  GraphMapper g;
+  RecalibrationFails mapper{&g};
+  ExplorationPlanner p(odometryReturnOptions(), &mapper, 1);
+  double t = 0.0;
+  Pose2 hit;
+  const ExplorationRequest back = blockedOut(&p, g, &t, 0.04, &hit);
+  driveStraight(&p, &t, turnInPlace(&p, &t, hit, back.move.turn_rad + 0.05), back.move.distance_m);
+  mapper.down = true;
+  EXPECT_NO_THROW(p.onMoveFinished(t, MoveResult::kReached, rotated(view(0), kPi)));
+  EXPECT_EQ(p.status().current_node, 0);
+  EXPECT_NE(p.status().last_error.find("recalibrate did not answer"), std::string::npos) << p.status().last_error;
+  EXPECT_NEAR(wrapAngle(p.mapPose().theta - kPi), 0.05, 1e-9) << "not re-anchored";
+  EXPECT_NEAR(wrapAngle(p.legPose().theta - kPi), 0.05, 1e-9) << "the leg runs on";
+}
+
 TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBackToHoming) {
   const ExplorationOptions o = odometryReturnOptions();
   {

@@ -344,7 +344,8 @@ class ExplorationPlanner {
   void arriveAt(NodeId node, double heading_offset_rad, bool homed = true);
   // odometry_return_m: the robot is back at leg_start_ by the leg's integrator; υ from `view` (eq. 15)
   // re-anchors its heading there as a homing trial's end would, unless the match is unusable or would
-  // turn the heading by more than max_recalibration_turn (then the integrator's heading stands).
+  // turn the heading by more than max_recalibration_turn, or the mapper does not answer (then the
+  // integrator's heading stands).
   void returnedByOdometry(const Snapshot& view);
   // The heading offset to recalibrate with at `node` (υ itself unless fused; heading_fusion.h), and
   // the robot's heading variance after it.
