@@ -403,7 +403,11 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       return;
     }
     if (step == ExplorationStep::kReturn && leg_start_ >= 0) {
-      queued_ = homeTo(leg_start_, ExplorationStep::kReturn, "return to " + nodeName(leg_start_) + " after an obstacle");
+      try {
+        queued_ = homeTo(leg_start_, ExplorationStep::kReturn, "return to " + nodeName(leg_start_) + " after an obstacle");
+      } catch (const MapperUnavailable& e) {
+        noteError(e);  // no metric goal without the graph: re-localise once the mapper answers
+      }
     }
     return;
   }

@@ -324,20 +324,29 @@ TEST_F(Planner, AnOdometryReturnWhoseViewDisagreesKeepsTheIntegratorsLeg) {
   EXPECT_NEAR(std::abs(node1.x), o.max_node_distance_m - 0.01, 0.005) << "the extension left along the gap";
 }
 
-// A mapper that stops answering recalibrate when told to.
-class RecalibrationFails : public InProcessMapper {
+// A mapper that stops answering when told to (as the ROS client does when graph_mapper is down and its
+// cached graph is stale): recalibrate, graph and mapFromOdom throw.
+class MapperGoingDown : public InProcessMapper {
  public:
   using InProcessMapper::InProcessMapper;
   void recalibrate(NodeId node, const Pose2& odometry_pose, double heading_offset_rad) override {
     if (down) throw MapperUnavailable("graph_mapper: recalibrate did not answer");
     InProcessMapper::recalibrate(node, odometry_pose, heading_offset_rad);
   }
+  const ViewGraph& graph() override {
+    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
+    return InProcessMapper::graph();
+  }
+  Pose2 mapFromOdom() override {
+    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
+    return InProcessMapper::mapFromOdom();
+  }
   bool down = false;
 };
 
 TEST(PlannerOdometryReturn, AMapperThatDoesNotAnswerLeavesTheIntegratorsHeading) {
   GraphMapper g;
-  RecalibrationFails mapper{&g};
+  MapperGoingDown mapper{&g};
   ExplorationPlanner p(odometryReturnOptions(), &mapper, 1);
   double t = 0.0;
   Pose2 hit;
@@ -346,9 +355,32 @@ TEST(PlannerOdometryReturn, AMapperThatDoesNotAnswerLeavesTheIntegratorsHeading)
   mapper.down = true;
   EXPECT_NO_THROW(p.onMoveFinished(t, MoveResult::kReached, rotated(view(0), kPi)));
   EXPECT_EQ(p.status().current_node, 0);
-  EXPECT_NE(p.status().last_error.find("recalibrate did not answer"), std::string::npos) << p.status().last_error;
+  EXPECT_NE(p.status().last_error.find("did not answer"), std::string::npos) << p.status().last_error;
+  mapper.down = false;
   EXPECT_NEAR(wrapAngle(p.mapPose().theta - kPi), 0.05, 1e-9) << "not re-anchored";
   EXPECT_NEAR(wrapAngle(p.legPose().theta - kPi), 0.05, 1e-9) << "the leg runs on";
+}
+
+// The move back along a blocked leg ends while the mapper is down: no metric goal for the return trial,
+// so the planner re-localises once the mapper answers again, and waits until then.
+TEST(PlannerMapperDown, TheMoveBackEndingWhileTheMapperIsDownWaitsAndReLocalises) {
+  GraphMapper g;
+  MapperGoingDown mapper{&g};
+  ExplorationPlanner p(testOptions(), &mapper, 1);
+  double t = 0.0;
+  Pose2 hit;
+  const ExplorationRequest back = blockedOut(&p, g, &t, 0.10, &hit);
+  driveStraight(&p, &t, turnInPlace(&p, &t, hit, back.move.turn_rad), back.move.distance_m);
+  mapper.down = true;
+  EXPECT_NO_THROW(p.onMoveFinished(t, MoveResult::kReached, view(0)));
+  EXPECT_EQ(p.status().current_node, -1);
+  EXPECT_NE(p.status().last_error.find("did not answer"), std::string::npos) << p.status().last_error;
+  EXPECT_EQ(p.next(t, view(0)).type, ExplorationRequest::Type::kWait);
+  mapper.down = false;
+  const ExplorationRequest r = p.next(t, view(0));
+  ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+  EXPECT_EQ(r.node, 0);
+  EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
 }
 
 TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBackToHoming) {
