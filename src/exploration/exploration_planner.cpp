@@ -355,15 +355,20 @@ bool ExplorationPlanner::onView(double /*t_s*/, const Snapshot& view) {
   // bounded and closes the loop.
   if (d >= options_.min_node_distance_m && 1.0 - start_similarity > options_.dissimilarity_threshold &&
       proximity() <= options_.max_record_proximity) {
-    const Eigen::Vector2d here = mapPose().position();
     NodeId nearest = -1;
-    double best = options_.min_node_distance_m;
-    for (const ViewNode& n : mapper_->graph().nodes()) {
-      const double dn = (n.pose.position() - here).norm();
-      if (n.id != leg_start_ && dn < best) {
-        best = dn;
-        nearest = n.id;
+    try {
+      const Eigen::Vector2d here = mapPose().position();
+      double best = options_.min_node_distance_m;
+      for (const ViewNode& n : mapper_->graph().nodes()) {
+        const double dn = (n.pose.position() - here).norm();
+        if (n.id != leg_start_ && dn < best) {
+          best = dn;
+          nearest = n.id;
+        }
       }
+    } catch (const MapperUnavailable& e) {
+      noteError(e);  // the graph is not known: drive on (at d_max the node is recorded, or the call refused)
+      return false;
     }
     if (nearest >= 0) {
       recognised_ = nearest;

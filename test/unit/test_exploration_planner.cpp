@@ -383,6 +383,24 @@ TEST(PlannerMapperDown, TheMoveBackEndingWhileTheMapperIsDownWaitsAndReLocalises
   EXPECT_EQ(r.step, ExplorationStep::kRelocalize);
 }
 
+// A view that would record a node while the mapper is down: the leg drives on instead of throwing.
+TEST(PlannerMapperDown, ADissimilarViewWhileTheMapperIsDownDoesNotStopTheLeg) {
+  GraphMapper g;
+  MapperGoingDown mapper{&g};
+  ExplorationPlanner p(testOptions(), &mapper, 1);
+  double t = 0.0;
+  p.start(t, {}, Eigen::Matrix3d::Zero());
+  p.next(t, view(0));
+  driveStraight(&p, &t, {}, 0.14);
+  mapper.down = true;
+  bool stop = true;
+  EXPECT_NO_THROW(stop = p.onView(t, view(1)));
+  EXPECT_FALSE(stop);
+  EXPECT_NE(p.status().last_error.find("did not answer"), std::string::npos) << p.status().last_error;
+  mapper.down = false;
+  EXPECT_TRUE(p.onView(t, view(1))) << "with the mapper back, the same view records the node";
+}
+
 TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBackToHoming) {
   const ExplorationOptions o = odometryReturnOptions();
   {
