@@ -344,9 +344,13 @@ class MapperGoingDown : public InProcessMapper {
   bool down = false;
 };
 
-TEST(PlannerOdometryReturn, AMapperThatDoesNotAnswerLeavesTheIntegratorsHeading) {
+class PlannerMapperDown : public ::testing::Test {
+ protected:
   GraphMapper g;
   MapperGoingDown mapper{&g};
+};
+
+TEST_F(PlannerMapperDown, AnOdometryReturnWhoseRecalibrationDoesNotAnswerLeavesTheIntegratorsHeading) {
   ExplorationPlanner p(odometryReturnOptions(), &mapper, 1);
   double t = 0.0;
   Pose2 hit;
@@ -363,9 +367,7 @@ TEST(PlannerOdometryReturn, AMapperThatDoesNotAnswerLeavesTheIntegratorsHeading)
 
 // The move back along a blocked leg ends while the mapper is down: no metric goal for the return trial,
 // so the planner re-localises once the mapper answers again, and waits until then.
-TEST(PlannerMapperDown, TheMoveBackEndingWhileTheMapperIsDownWaitsAndReLocalises) {
-  GraphMapper g;
-  MapperGoingDown mapper{&g};
+TEST_F(PlannerMapperDown, TheMoveBackEndingWhileTheMapperIsDownWaitsAndReLocalises) {
   ExplorationPlanner p(testOptions(), &mapper, 1);
   double t = 0.0;
   Pose2 hit;
@@ -384,9 +386,7 @@ TEST(PlannerMapperDown, TheMoveBackEndingWhileTheMapperIsDownWaitsAndReLocalises
 }
 
 // A view that would record a node while the mapper is down: the leg drives on instead of throwing.
-TEST(PlannerMapperDown, ADissimilarViewWhileTheMapperIsDownDoesNotStopTheLeg) {
-  GraphMapper g;
-  MapperGoingDown mapper{&g};
+TEST_F(PlannerMapperDown, ADissimilarViewWhileTheMapperIsDownDoesNotStopTheLeg) {
   ExplorationPlanner p(testOptions(), &mapper, 1);
   double t = 0.0;
   p.start(t, {}, Eigen::Matrix3d::Zero());
