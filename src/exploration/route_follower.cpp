@@ -151,7 +151,15 @@ void RouteFollower::arriveAt(NodeId node, double heading_offset_rad) {
 
 void RouteFollower::blockSector(NodeId from, NodeId to) {
   blocked_.insert(nodePair(from, to));
-  const ViewGraph& g = mapper_->graph();
+  const ViewGraph* graph = nullptr;
+  try {
+    graph = &mapper_->graph();
+  } catch (const MapperUnavailable& e) {  // the failed link stays blocked; its sector needs the graph
+    ++status_.refused_calls;
+    status_.last_error = e.what();
+    return;
+  }
+  const ViewGraph& g = *graph;
   const Eigen::Vector2d p = g.node(from).pose.position();
   const Eigen::Vector2d d = g.node(to).pose.position() - p;
   const double bearing = std::atan2(d.y(), d.x());

@@ -183,5 +183,52 @@ TEST_F(Follower, RefusedGoalsFinishAtOnceWithTheReason) {
   EXPECT_THROW(RouteFollower(RoutePlannerOptions{}, nullptr), InvalidArgument);
 }
 
+// A mapper that stops answering when told to (the ROS client with graph_mapper down and its cached
+// graph stale).
+class MapperGoingDown : public InProcessMapper {
+ public:
+  using InProcessMapper::InProcessMapper;
+  const ViewGraph& graph() override {
+    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
+    return InProcessMapper::graph();
+  }
+  Pose2 mapFromOdom() override {
+    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
+    return InProcessMapper::mapFromOdom();
+  }
+  std::vector<LocalizeCandidate> localize(const Snapshot& s, const Pose2& p, const Eigen::Matrix3d& c, double m,
+                                          double r) override {
+    if (down) throw MapperUnavailable("graph_mapper: localize did not answer");
+    return InProcessMapper::localize(s, p, c, m, r);
+  }
+  bool down = false;
+};
+
+TEST_F(Follower, AFailedLegWhileTheMapperIsDownWaitsAndThenGoesOnAroundTheLink) {
+  MapperGoingDown flaky{&graph_mapper};
+  RoutePlannerOptions nearest;
+  nearest.shortcut_links = "nearest";
+  RouteFollower f(nearest, &flaky);
+  f.start(t, {3, std::nullopt}, 0, odom);
+  ExplorationRequest r = f.next(t, view(99));
+  ASSERT_EQ(r.node, 1);
+  odom = graph_mapper.graph().node(1).pose;
+  f.onOdometry(t, odom, Eigen::Matrix3d::Zero());
+  f.onHomeFinished(t += 10.0, HomeResult{true, 0.0, ""}, view(1));
+  r = f.next(t, view(99));
+  ASSERT_EQ(r.node, 2);
+  flaky.down = true;
+  HomeResult failed;
+  failed.reason = "repeated_avoidance";
+  EXPECT_NO_THROW(f.onHomeFinished(t += 10.0, failed, view(99)));
+  EXPECT_NE(f.status().last_error.find("did not answer"), std::string::npos) << f.status().last_error;
+  EXPECT_EQ(f.next(t, view(99)).type, ExplorationRequest::Type::kWait);
+  flaky.down = false;
+  drive(&f);
+  EXPECT_TRUE(f.status().success) << f.status().end_reason;
+  ASSERT_EQ(f.status().replanned_routes.size(), 1u);
+  EXPECT_EQ(f.status().replanned_routes[0], (std::vector<NodeId>{1, 0, 5, 6, 2, 3})) << "1 - 2 stays blocked";
+}
+
 }  // namespace
 }  // namespace vgn
