@@ -10,6 +10,8 @@
 #include "view_graph_nav/robot/robot_description.h"
 #include "view_graph_nav/vision/snapshot_ops.h"
 
+#include "mapper_going_down.h"
+
 namespace vgn {
 namespace {
 
@@ -324,25 +326,7 @@ TEST_F(Planner, AnOdometryReturnWhoseViewDisagreesKeepsTheIntegratorsLeg) {
   EXPECT_NEAR(std::abs(node1.x), o.max_node_distance_m - 0.01, 0.005) << "the extension left along the gap";
 }
 
-// A mapper that stops answering when told to (as the ROS client does when graph_mapper is down and its
-// cached graph is stale): recalibrate, graph and mapFromOdom throw.
-class MapperGoingDown : public InProcessMapper {
- public:
-  using InProcessMapper::InProcessMapper;
-  void recalibrate(NodeId node, const Pose2& odometry_pose, double heading_offset_rad) override {
-    if (down) throw MapperUnavailable("graph_mapper: recalibrate did not answer");
-    InProcessMapper::recalibrate(node, odometry_pose, heading_offset_rad);
-  }
-  const ViewGraph& graph() override {
-    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
-    return InProcessMapper::graph();
-  }
-  Pose2 mapFromOdom() override {
-    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
-    return InProcessMapper::mapFromOdom();
-  }
-  bool down = false;
-};
+using mapper_test::MapperGoingDown;
 
 class PlannerMapperDown : public ::testing::Test {
  protected:

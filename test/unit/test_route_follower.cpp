@@ -6,6 +6,8 @@
 
 #include "view_graph_nav/core/errors.h"
 
+#include "mapper_going_down.h"
+
 namespace vgn {
 namespace {
 
@@ -183,26 +185,7 @@ TEST_F(Follower, RefusedGoalsFinishAtOnceWithTheReason) {
   EXPECT_THROW(RouteFollower(RoutePlannerOptions{}, nullptr), InvalidArgument);
 }
 
-// A mapper that stops answering when told to (the ROS client with graph_mapper down and its cached
-// graph stale).
-class MapperGoingDown : public InProcessMapper {
- public:
-  using InProcessMapper::InProcessMapper;
-  const ViewGraph& graph() override {
-    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
-    return InProcessMapper::graph();
-  }
-  Pose2 mapFromOdom() override {
-    if (down) throw MapperUnavailable("graph_mapper: get_graph did not answer");
-    return InProcessMapper::mapFromOdom();
-  }
-  std::vector<LocalizeCandidate> localize(const Snapshot& s, const Pose2& p, const Eigen::Matrix3d& c, double m,
-                                          double r) override {
-    if (down) throw MapperUnavailable("graph_mapper: localize did not answer");
-    return InProcessMapper::localize(s, p, c, m, r);
-  }
-  bool down = false;
-};
+using mapper_test::MapperGoingDown;
 
 TEST_F(Follower, AFailedLegWhileTheMapperIsDownWaitsAndThenGoesOnAroundTheLink) {
   MapperGoingDown flaky{&graph_mapper};
