@@ -151,15 +151,7 @@ void RouteFollower::arriveAt(NodeId node, double heading_offset_rad) {
 
 void RouteFollower::blockSector(NodeId from, NodeId to) {
   blocked_.insert(nodePair(from, to));
-  const ViewGraph* graph = nullptr;
-  try {
-    graph = &mapper_->graph();
-  } catch (const MapperUnavailable& e) {  // the failed link stays blocked; its sector needs the graph
-    ++status_.refused_calls;
-    status_.last_error = e.what();
-    return;
-  }
-  const ViewGraph& g = *graph;
+  const ViewGraph& g = mapper_->graph();
   const Eigen::Vector2d p = g.node(from).pose.position();
   const Eigen::Vector2d d = g.node(to).pose.position() - p;
   const double bearing = std::atan2(d.y(), d.x());
@@ -219,7 +211,14 @@ void RouteFollower::onHomeFinished(double /*t_s*/, const HomeResult& result, con
       return;
     }
     ++status_.failed_legs;
-    if (last_node_ >= 0) blockSector(last_node_, to);
+    if (last_node_ >= 0) {
+      try {
+        blockSector(last_node_, to);
+      } catch (const MapperUnavailable& e) {  // the failed link is blocked first; its sector needs the graph
+        ++status_.refused_calls;
+        status_.last_error = e.what();
+      }
+    }
     status_.current_node = -1;
     failed_localize_ = {to};
     localize_attempts_ = 0;

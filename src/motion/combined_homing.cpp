@@ -239,11 +239,10 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
   refreshPoseChange();
 
   // One pass through the phases; a phase that ends falls through to the next in the same tick.
-  auto handleMove = [&](VelocityCommand command) { return afterMoveUpdate(t_s, ir, command); };
   switch (status_.phase) {
     case HomingPhase::kMetricVector: {
       status_.home_vector = vectorTo(odom_pose, *metric_goal_);
-      return handleMove(move_.update(t_s, odom_pose, ir));
+      return afterMoveUpdate(t_s, ir, move_.update(t_s, odom_pose, ir));
     }
     case HomingPhase::kAvoiding: {
       const VelocityCommand command = avoidance_.update(t_s, ir);
@@ -257,12 +256,12 @@ VelocityCommand CombinedHoming::update(double t_s, const Pose2& odom_pose, const
         move_.startTowards(t_s, odom_pose, *metric_goal_);
         status_.phase = HomingPhase::kMetricVector;
         status_.home_vector = vectorTo(odom_pose, *metric_goal_);
-        return handleMove(move_.update(t_s, odom_pose, ir));
+        return afterMoveUpdate(t_s, ir, move_.update(t_s, odom_pose, ir));
       }
       enterStopping(t_s);
       return {};
     }
-    case HomingPhase::kVisualStep: return handleMove(move_.update(t_s, odom_pose, ir));
+    case HomingPhase::kVisualStep: return afterMoveUpdate(t_s, ir, move_.update(t_s, odom_pose, ir));
     case HomingPhase::kStopping:
       if (t_s - stop_s_ < options_.settle_s) return {};
       status_.phase = HomingPhase::kAwaitingSnapshot;
