@@ -67,6 +67,7 @@ planner:
   escape_retry_turns: 3            # an escape blocked by an obstacle turns 90 deg further and drives again, this many times (0: off)
   max_record_proximity: 60.0       # raw IR counts above which no node is recorded (keeps nodes clear of obstacles)
   odometry_return_m: 0.0           # > 0: a leg blocked within this of its node goes back by odometry and recalibrates by the view's upsilon there, no homing trial (0: off, the paper; measured in the README, not kept)
+  straight_on_after_blocked_turn_m: 0.0  # > 0: the beta-turned leg of a node just recorded, blocked within this of it, drives on the way the robot came as the same leg (0: off, the paper; measured in the README, not kept)
   # route following (exploration steps drawn at a node that cannot be extended)
   retry_failed_edges: true         # no extendable node left over traversable edges: route over failed edges too before the straight line; a success there restores the edge (false: off, the paper)
   focus_hops: 4

@@ -71,6 +71,7 @@ void ExplorationOptions::validate() const {
   requireAtLeast(kWhere, "escape_retry_turns", escape_retry_turns, 0);
   requireNonNegative(kWhere, "max_record_proximity", max_record_proximity);
   requireNonNegative(kWhere, "odometry_return_m", odometry_return_m);
+  requireNonNegative(kWhere, "straight_on_after_blocked_turn_m", straight_on_after_blocked_turn_m);
   requireNonNegative(kWhere, "homing_position_stddev_m", homing_position_stddev_m);
   if (!(max_recalibration_turn_rad >= 0.0 && max_recalibration_turn_rad <= kPi)) {
     throwExpected(kWhere, "max_recalibration_turn", "an angle in [0, 180] degrees (0 = off)",
@@ -135,6 +136,8 @@ ExplorationOptions parseExplorationOptions(const YamlReader& r) {
   o.escape_retry_turns = r.optionalInt("escape_retry_turns", o.escape_retry_turns);
   o.max_record_proximity = r.optionalDouble("max_record_proximity", o.max_record_proximity);
   o.odometry_return_m = r.optionalDouble("odometry_return_m", o.odometry_return_m);
+  o.straight_on_after_blocked_turn_m =
+      r.optionalDouble("straight_on_after_blocked_turn_m", o.straight_on_after_blocked_turn_m);
   o.max_recalibration_turn_rad =
       degToRad(r.optionalDouble("max_recalibration_turn_deg", radToDeg(o.max_recalibration_turn_rad)));
   o.recalibration_gate_sigma = r.optionalDouble("recalibration_gate_sigma", o.recalibration_gate_sigma);

@@ -94,6 +94,7 @@ void ExplorationPlanner::start(double t_s, const Pose2& odom_pose, const Eigen::
   record_pending_ = false;
   odometry_return_ = false;
   chain_ = false;
+  beta_leg_ = false;
   route_.clear();
   localize_attempts_ = 0;
   lost_nodes_in_a_row_ = 0;
@@ -238,7 +239,9 @@ ExplorationRequest ExplorationPlanner::decideAtNode() {
     const double direction = wrapAngle(chain_heading_map_rad_ + options_.turn_after_node_rad);
     if (extensionsOf(n) < options_.max_extensions_per_node &&
         directionOpen(bearingsOf(n, false), direction, options_.min_leg_gap_rad)) {
-      return extendFrom(n, direction, ExplorationStep::kExtend);
+      const ExplorationRequest r = extendFrom(n, direction, ExplorationStep::kExtend);
+      beta_leg_ = true;
+      return r;
     }
   }
   if (extendable(n)) return extendFrom(n, openAngle(n, true).bisector_rad, ExplorationStep::kExtend);
@@ -248,6 +251,7 @@ ExplorationRequest ExplorationPlanner::decideAtNode() {
 ExplorationRequest ExplorationPlanner::extendFrom(NodeId node, double direction_map_rad, ExplorationStep step) {
   ++extensions_[node];
   leg_direction_map_rad_ = wrapAngle(direction_map_rad);
+  beta_leg_ = false;
   bypass_steps_ = 0;
   bypass_lateral_ = false;
   ExplorationRequest r;
@@ -277,6 +281,27 @@ ExplorationRequest ExplorationPlanner::bypassMove(bool lateral, ExplorationStep 
                                  std::to_string(bypass_steps_) + " of " + std::to_string(options_.max_bypass_steps) + ")"
                            : std::string("on towards ") + formatNumber(std::round(radToDeg(leg_direction_map_rad_))) +
                                  " deg");
+  return r;
+}
+
+void ExplorationPlanner::addDeadEndOnce(NodeId node, double bearing_map_rad) {
+  for (double b : mapper_->graph().node(node).dead_end_bearings_rad) {
+    if (angularDistance(b, bearing_map_rad) < kDuplicateDeadEndRad) return;
+  }
+  mapper_->addDeadEnd(node, bearing_map_rad);
+}
+
+ExplorationRequest ExplorationPlanner::straightOnMove(NodeId node) {
+  ++extensions_[node];
+  leg_direction_map_rad_ = chain_heading_map_rad_;  // the direction of the leg that recorded `node`
+  ExplorationRequest r;
+  r.type = ExplorationRequest::Type::kMove;
+  r.move.turn_rad = wrapAngle(leg_direction_map_rad_ - mapPose().theta);
+  r.move.distance_m = options_.max_node_distance_m;
+  r.watch = true;  // the same leg from `node`: route learning and integration go on
+  r.step = ExplorationStep::kExtend;
+  r.description = "extend from " + nodeName(node) + " straight on towards " +
+                  formatNumber(std::round(radToDeg(leg_direction_map_rad_))) + " deg (the turn was blocked)";
   return r;
 }
 
@@ -393,6 +418,8 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
   pending_.type = ExplorationRequest::Type::kWait;  // consumed
   const bool odometry_return = odometry_return_;
   odometry_return_ = false;
+  const bool beta_leg = beta_leg_;
+  beta_leg_ = false;
   if (escape) {
     if (odometry_return && result == MoveResult::kReached && leg_start_ >= 0) {
       returnedByOdometry(view);  // back where the leg started, by the leg's own integrator
@@ -456,18 +483,20 @@ void ExplorationPlanner::onMoveFinished(double /*t_s*/, MoveResult result, const
       queued_ = bypassMove(true, step);
       return;
     }
-    // … or a dead-end edge at the start node, then back.
-    bool duplicate = false;
-    for (double b : mapper_->graph().node(start).dead_end_bearings_rad) {
-      duplicate = duplicate || angularDistance(b, leg_direction_map_rad_) < kDuplicateDeadEndRad;
+    // … or a dead-end edge at the start node: a β-turned leg blocked at once drives on the way the robot
+    // came (straight_on_after_blocked_turn_m), any other goes back.
+    addDeadEndOnce(start, leg_direction_map_rad_);
+    const double out = relative_.pose().position().norm();
+    if (beta_leg && result == MoveResult::kBlocked && options_.straight_on_after_blocked_turn_m > 0.0 &&
+        out <= options_.straight_on_after_blocked_turn_m) {
+      queued_ = straightOnMove(start);
+      return;
     }
-    if (!duplicate) mapper_->addDeadEnd(start, leg_direction_map_rad_);
     ++failed_extensions_[start];
     status_.current_node = -1;
     // Back along the leg first (the way is known to be free; a homing trial that starts in front of the
     // obstacle would begin with an avoidance episode), then home to the node — or, within
     // odometry_return_m of it, all the way back by odometry and no trial.
-    const double out = relative_.pose().position().norm();
     const bool by_odometry = options_.odometry_return_m > 0.0 && out <= options_.odometry_return_m;
     if (by_odometry && out < kNegligibleReturnM) {
       returnedByOdometry(view);  // the leg never left the node

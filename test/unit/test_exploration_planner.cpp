@@ -141,12 +141,19 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
                        .odometry_return_m,
                    0.06);
   EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).recalibration_gate_sigma, 0.0);
+  EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{}"), "test.yaml")).straight_on_after_blocked_turn_m,
+                   0.0);
+  EXPECT_DOUBLE_EQ(
+      parseExplorationOptions(YamlReader(YAML::Load("{straight_on_after_blocked_turn_m: 0.06}"), "test.yaml"))
+          .straight_on_after_blocked_turn_m,
+      0.06);
   EXPECT_DOUBLE_EQ(parseExplorationOptions(YamlReader(YAML::Load("{recalibration_gate_sigma: 3}"), "test.yaml"))
                        .recalibration_gate_sigma,
                    3.0);
   for (const char* refused : {"{recalibration: filter}", "{escape_turn_deg: 270}", "{localize_choice: best}",
                               "{max_failed_extensions: -1}", "{max_extension_heading_stddev_deg: -1}",
-                              "{recalibration_gate_sigma: -2}", "{odometry_return_m: -0.01}"}) {
+                              "{recalibration_gate_sigma: -2}", "{odometry_return_m: -0.01}",
+                              "{straight_on_after_blocked_turn_m: -0.01}"}) {
     try {
       parseExplorationOptions(YamlReader(YAML::Load(refused), "test.yaml"));
       FAIL() << refused;
@@ -157,7 +164,8 @@ TEST(ExplorationOptions, ParserReadsDegreesAndRefusesUnknownKeys) {
                   what.find("localize_choice") != std::string::npos ||
                   what.find("max_failed_extensions") != std::string::npos ||
                   what.find("max_extension_heading_stddev") != std::string::npos ||
-                  what.find("odometry_return_m") != std::string::npos)
+                  what.find("odometry_return_m") != std::string::npos ||
+                  what.find("straight_on_after_blocked_turn_m") != std::string::npos)
           << what;
     }
   }
@@ -427,6 +435,115 @@ TEST_F(Planner, WithoutOdometryReturnALegBlockedNearItsNodeIsAHomingTrial) {
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   EXPECT_EQ(r.node, 0);
   EXPECT_EQ(r.step, ExplorationStep::kReturn);
+}
+
+// straight_on_after_blocked_turn_m: node 1 recorded 0.30 m along the leg of node 0 (towards 0 rad), then
+// its β-turned leg driven `out` and blocked. Returns the request that follows; `at` is where the robot is.
+ExplorationRequest betaLegBlocked(ExplorationPlanner* p, const ExplorationOptions& o, double* t, double out, Pose2* at) {
+  p->start(*t, {}, Eigen::Matrix3d::Zero());
+  p->next(*t, view(0));
+  Pose2 pose = driveStraight(p, t, {}, o.max_node_distance_m);
+  p->onMoveFinished(*t, MoveResult::kReached, view(1));
+  const ExplorationRequest beta = p->next(*t, view(1));
+  EXPECT_EQ(beta.type, ExplorationRequest::Type::kMove);
+  EXPECT_NEAR(beta.move.turn_rad, o.turn_after_node_rad, 1e-9);
+  pose = turnInPlace(p, t, pose, beta.move.turn_rad);
+  *at = driveStraight(p, t, pose, out);
+  p->onMoveFinished(*t, MoveResult::kBlocked, view(3));
+  return p->next(*t, view(3));
+}
+
+ExplorationOptions straightOnOptions() {
+  ExplorationOptions o = testOptions();
+  o.straight_on_after_blocked_turn_m = 0.06;
+  return o;
+}
+
+// A node recorded in a narrow passage: the turn by β faces the passage's side and is blocked at once;
+// the robot drives on the way it came, as the same leg from the node, and the turn is a dead end.
+TEST_F(Planner, ABetaTurnBlockedAtOnceDrivesOnTheWayTheRobotCameAsTheSameLeg) {
+  const ExplorationOptions o = straightOnOptions();
+  ExplorationPlanner p(o, &mapper, 1);
+  double t = 0.0;
+  Pose2 at;
+  const ExplorationRequest on = betaLegBlocked(&p, o, &t, 0.02, &at);
+  ASSERT_EQ(on.type, ExplorationRequest::Type::kMove);
+  EXPECT_TRUE(on.watch);
+  EXPECT_EQ(on.step, ExplorationStep::kExtend);
+  EXPECT_NEAR(on.move.turn_rad, -o.turn_after_node_rad, 1e-9) << "back to the direction of the leg of node 0";
+  EXPECT_DOUBLE_EQ(on.move.distance_m, o.max_node_distance_m);
+  EXPECT_EQ(p.status().homing_trials, 0);
+  const ViewNode& n1 = graph_mapper.graph().node(1);
+  ASSERT_EQ(n1.dead_end_bearings_rad.size(), 1u);
+  EXPECT_NEAR(n1.dead_end_bearings_rad[0], o.turn_after_node_rad, 1e-9);
+  EXPECT_NEAR(p.legPose().position().norm(), 0.02, 1e-9) << "the leg's integrator runs on";
+  // Driven on to d_max: node 2, measured from node 1 with the excursion into the turn included.
+  const Pose2 turned = turnInPlace(&p, &t, at, on.move.turn_rad);
+  driveStraight(&p, &t, turned, on.move.distance_m);
+  p.onMoveFinished(t, MoveResult::kReached, view(2));
+  ASSERT_EQ(graph_mapper.graph().nodeCount(), 3);
+  const PoseRelation& rel = graph_mapper.graph().poseRelations().back();
+  EXPECT_EQ(rel.from, 1);
+  EXPECT_EQ(rel.to, 2);
+  EXPECT_NEAR(rel.delta.x, o.max_node_distance_m + 0.02 * std::cos(o.turn_after_node_rad), 1e-6);
+  EXPECT_NEAR(rel.delta.y, 0.02 * std::sin(o.turn_after_node_rad), 1e-6);
+  // Node 2 was recorded by the leg that drove on: its β-turned leg turns from that leg's direction.
+  const ExplorationRequest beta = p.next(t, view(2));
+  EXPECT_NEAR(beta.move.turn_rad, o.turn_after_node_rad, 1e-6);
+}
+
+TEST_F(Planner, OnlyABetaTurnBlockedWithinTheDistanceDrivesOnAndTheStraightLegBlockedIsADeadEnd) {
+  const ExplorationOptions o = straightOnOptions();
+  {
+    ExplorationPlanner p(o, &mapper, 1);
+    double t = 0.0;
+    Pose2 at;
+    const ExplorationRequest back = betaLegBlocked(&p, o, &t, 0.10, &at);
+    EXPECT_EQ(back.type, ExplorationRequest::Type::kMove);
+    EXPECT_FALSE(back.watch) << "blocked beyond the distance: back along the leg";
+    EXPECT_EQ(back.step, ExplorationStep::kReturn);
+  }
+  {
+    GraphMapper other;
+    InProcessMapper other_mapper{&other};
+    ExplorationPlanner p(testOptions(), &other_mapper, 1);  // 0: the paper
+    double t = 0.0;
+    Pose2 at;
+    const ExplorationRequest r = betaLegBlocked(&p, testOptions(), &t, 0.02, &at);
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+    EXPECT_EQ(r.node, 1);
+    EXPECT_EQ(r.step, ExplorationStep::kReturn);
+  }
+  {
+    // The leg that drives on is blocked itself: a dead end along it too, and back to node 1.
+    GraphMapper other;
+    InProcessMapper other_mapper{&other};
+    ExplorationPlanner p(o, &other_mapper, 1);
+    double t = 0.0;
+    Pose2 at;
+    const ExplorationRequest on = betaLegBlocked(&p, o, &t, 0.02, &at);
+    const Pose2 turned = turnInPlace(&p, &t, at, on.move.turn_rad);
+    driveStraight(&p, &t, turned, 0.01);
+    p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+    EXPECT_EQ(other.graph().node(1).dead_end_bearings_rad.size(), 2u);
+    const ExplorationRequest r = p.next(t, view(3));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+    EXPECT_EQ(r.node, 1);
+  }
+  {
+    // Not a β-turned leg: the first leg of the start node blocked at once goes back as before.
+    GraphMapper other;
+    InProcessMapper other_mapper{&other};
+    ExplorationPlanner p(o, &other_mapper, 1);
+    double t = 0.0;
+    p.start(t, {}, Eigen::Matrix3d::Zero());
+    p.next(t, view(0));
+    driveStraight(&p, &t, {}, 0.02);
+    p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+    const ExplorationRequest r = p.next(t, view(3));
+    ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
+    EXPECT_EQ(r.node, 0);
+  }
 }
 
 // Bypass (max_bypass_steps): the leg of node 0 (towards 0 rad) is blocked 10 cm out. Returns the pose

@@ -129,6 +129,13 @@ struct ExplorationOptions {
   // blocked the leg (a node in a gap) end in repeated avoidance. A return move that is blocked itself
   // falls back to the homing trial.
   double odometry_return_m = 0.0;
+  // Extends the paper (0 = off: a blocked β-turned leg is a dead end like any other): the β-turned leg of
+  // a node just recorded that is blocked within this distance of the node drives on instead in the
+  // direction of the leg that recorded the node — the way the robot was going, free up to the node — as
+  // the same leg from the node (its integrator runs on), and the turn's direction becomes a dead end. A
+  // node recorded inside a narrow passage (a doorway, a gap in a barrier) would otherwise turn into the
+  // passage's side, and every homing trial to a node there tends to end in repeated avoidance.
+  double straight_on_after_blocked_turn_m = 0.0;
   // Batch optimisation of the whole graph every this many new nodes (0 = never; relaxation only).
   int optimize_every_nodes = 10;
   std::string optimize_method = "se2";
@@ -321,6 +328,9 @@ class ExplorationPlanner {
   ExplorationRequest relocalize(const Snapshot& view);
   // The bypass of a blocked leg (max_bypass_steps): the step aside (lateral) or the drive on along the leg.
   ExplorationRequest bypassMove(bool lateral, ExplorationStep step);
+  // straight_on_after_blocked_turn_m: the leg of `node` on in the direction of the leg that recorded it.
+  ExplorationRequest straightOnMove(NodeId node);
+  void addDeadEndOnce(NodeId node, double bearing_map_rad);  // unless the node has one within 10° of it
   // The move that gets the robot clear after a trial ended by repeated avoidance (unwatched); `label`
   // opens its description.
   ExplorationRequest escapeMove(double distance_m, double turn_rad, const std::string& label = "escape") const;
@@ -432,6 +442,7 @@ class ExplorationPlanner {
   bool recognised_leg_ = false;  // the running trial follows a watched leg that recognised its target
   bool record_pending_ = false;  // a watched move stopped to record a node
   bool chain_ = false;           // route learning: the next leg turns by β from the node just recorded
+  bool beta_leg_ = false;        // the leg in flight is that β-turned leg (straight_on_after_blocked_turn_m)
   double chain_heading_map_rad_ = 0.0;
   int localize_attempts_ = 0;
   int lost_nodes_in_a_row_ = 0;  // max_lost_nodes: since the last homing success
