@@ -270,13 +270,20 @@ ExplorationOptions odometryReturnOptions() {
   return o;
 }
 
-// odometry_return_m: the leg of node 0 (towards 0 rad) is blocked `out` along it. Returns the request
-// after the dead end (the move back) and the pose where the leg was blocked.
-ExplorationRequest blockedOut(ExplorationPlanner* p, const GraphMapper& g, double* t, double out, Pose2* hit) {
+// The first leg of node 0 (towards 0 rad) is blocked `out` along it, where the robot sees `there`.
+// Returns the pose where it was blocked.
+Pose2 blockFirstLeg(ExplorationPlanner* p, double* t, double out, const Snapshot& there) {
   p->start(*t, {}, Eigen::Matrix3d::Zero());
   p->next(*t, view(0));
-  *hit = driveStraight(p, t, {}, out);
-  p->onMoveFinished(*t, MoveResult::kBlocked, view(3));
+  const Pose2 hit = driveStraight(p, t, {}, out);
+  p->onMoveFinished(*t, MoveResult::kBlocked, there);
+  return hit;
+}
+
+// odometry_return_m: the leg of node 0 is blocked `out` along it. Returns the request after the dead end
+// (the move back) and the pose where the leg was blocked.
+ExplorationRequest blockedOut(ExplorationPlanner* p, const GraphMapper& g, double* t, double out, Pose2* hit) {
+  *hit = blockFirstLeg(p, t, out, view(3));
   return deadEndAtNodeZeroAndBack(p, g, *t);
 }
 
@@ -398,10 +405,7 @@ TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBack
   {
     ExplorationPlanner p(o, &mapper, 1);
     double t = 0.0;
-    p.start(t, {}, Eigen::Matrix3d::Zero());
-    p.next(t, view(0));
-    driveStraight(&p, &t, {}, 0.002);  // blocked at once
-    p.onMoveFinished(t, MoveResult::kBlocked, view(0));
+    blockFirstLeg(&p, &t, 0.002, view(0));  // blocked at once
     EXPECT_EQ(p.status().current_node, 0);
     const ExplorationRequest r = p.next(t, view(0));
     ASSERT_EQ(r.type, ExplorationRequest::Type::kMove);
@@ -536,10 +540,7 @@ TEST_F(Planner, OnlyABetaTurnBlockedWithinTheDistanceDrivesOnAndTheStraightLegBl
     InProcessMapper other_mapper{&other};
     ExplorationPlanner p(o, &other_mapper, 1);
     double t = 0.0;
-    p.start(t, {}, Eigen::Matrix3d::Zero());
-    p.next(t, view(0));
-    driveStraight(&p, &t, {}, 0.02);
-    p.onMoveFinished(t, MoveResult::kBlocked, view(3));
+    blockFirstLeg(&p, &t, 0.02, view(3));
     const ExplorationRequest r = p.next(t, view(3));
     ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
     EXPECT_EQ(r.node, 0);
