@@ -96,7 +96,7 @@ vgn_add_layer(graph
 vgn_add_layer(exploration
   SOURCES
     src/exploration/exploration_options.cpp src/exploration/exploration_planner.cpp src/exploration/heading_fusion.cpp
-    src/exploration/exploration_route_following.cpp src/exploration/exploration_legs.cpp src/exploration/exploration_frontier.cpp src/exploration/open_angle.cpp
+    src/exploration/exploration_route_following.cpp src/exploration/exploration_legs.cpp src/exploration/exploration_moves.cpp src/exploration/exploration_frontier.cpp src/exploration/open_angle.cpp
     src/exploration/route_follower.cpp src/exploration/route_planner.cpp
   DEPENDS core robot vision motion graph)
 vgn_add_layer(sim

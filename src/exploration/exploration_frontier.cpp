@@ -1,7 +1,8 @@
 // The exploration planner's frontier (§4, notes §5): which nodes are extendable — the largest open angle
 // between a node's edges, dead ends and the directions its legs found closed, with the extension limits
 // — and the bearings and open angle the next leg is chosen from. Route learning is in
-// exploration_planner.cpp and exploration_legs.cpp, route following in exploration_route_following.cpp.
+// exploration_planner.cpp, exploration_legs.cpp and exploration_moves.cpp, route following in
+// exploration_route_following.cpp.
 #include <algorithm>
 #include <cmath>
 

@@ -18,12 +18,10 @@ namespace vgn {
 namespace {
 
 constexpr int kMaxMapperWaits = 120;           // consecutive kWait answers before giving up
-constexpr double kDuplicateDeadEndRad = degToRad(10.0);
 constexpr double kNegligibleReturnM = 0.005;    // odometry_return_m: a leg this short needs no move back
 
 }  // namespace
 
-using planner_detail::angularDistance;
 using planner_detail::directionOpen;
 using planner_detail::kCovarianceFloor;
 using planner_detail::nodeName;
@@ -246,77 +244,6 @@ ExplorationRequest ExplorationPlanner::decideAtNode() {
   }
   if (extendable(n)) return extendFrom(n, openAngle(n, true).bisector_rad, ExplorationStep::kExtend);
   return drawStep();
-}
-
-ExplorationRequest ExplorationPlanner::extendFrom(NodeId node, double direction_map_rad, ExplorationStep step) {
-  ++extensions_[node];
-  leg_direction_map_rad_ = wrapAngle(direction_map_rad);
-  beta_leg_ = false;
-  bypass_steps_ = 0;
-  bypass_lateral_ = false;
-  ExplorationRequest r;
-  r.type = ExplorationRequest::Type::kMove;
-  r.move.turn_rad = wrapAngle(direction_map_rad - mapPose().theta);
-  r.move.distance_m = options_.max_node_distance_m;
-  r.watch = true;
-  r.step = step;
-  r.description = std::string(toString(step)) + " from " + nodeName(node) + " towards " +
-                  formatNumber(std::round(radToDeg(leg_direction_map_rad_))) + " deg";
-  return issue(r);
-}
-
-ExplorationRequest ExplorationPlanner::bypassMove(bool lateral, ExplorationStep step) {
-  const double direction = wrapAngle(leg_direction_map_rad_ + (lateral ? bypass_side_ * 0.5 * kPi : 0.0));
-  ExplorationRequest r;
-  r.type = ExplorationRequest::Type::kMove;
-  r.move.turn_rad = wrapAngle(direction - mapPose().theta);
-  // On along the leg: what is left of d_max from the start node, at least one step.
-  r.move.distance_m = lateral ? options_.bypass_step_m
-                              : std::max(options_.bypass_step_m,
-                                         options_.max_node_distance_m - relative_.pose().position().norm());
-  r.watch = true;  // route learning and integration go on
-  r.step = step;
-  r.description = std::string(toString(step)) + " from " + nodeName(leg_start_) + ": " +
-                  (lateral ? std::string("step ") + (bypass_side_ > 0 ? "left" : "right") + " of the obstacle (" +
-                                 std::to_string(bypass_steps_) + " of " + std::to_string(options_.max_bypass_steps) + ")"
-                           : std::string("on towards ") + formatNumber(std::round(radToDeg(leg_direction_map_rad_))) +
-                                 " deg");
-  return r;
-}
-
-void ExplorationPlanner::addDeadEndOnce(NodeId node, double bearing_map_rad) {
-  for (double b : mapper_->graph().node(node).dead_end_bearings_rad) {
-    if (angularDistance(b, bearing_map_rad) < kDuplicateDeadEndRad) return;
-  }
-  mapper_->addDeadEnd(node, bearing_map_rad);
-}
-
-ExplorationRequest ExplorationPlanner::straightOnMove(NodeId node) {
-  ++extensions_[node];
-  leg_direction_map_rad_ = chain_heading_map_rad_;  // the direction of the leg that recorded `node`
-  ExplorationRequest r;
-  r.type = ExplorationRequest::Type::kMove;
-  r.move.turn_rad = wrapAngle(leg_direction_map_rad_ - mapPose().theta);
-  r.move.distance_m = options_.max_node_distance_m;
-  r.watch = true;  // the same leg from `node`: route learning and integration go on
-  r.step = ExplorationStep::kExtend;
-  r.description = "extend from " + nodeName(node) + " straight on towards " +
-                  formatNumber(std::round(radToDeg(leg_direction_map_rad_))) + " deg (the turn was blocked)";
-  return r;
-}
-
-Eigen::Vector2d ExplorationPlanner::odomGoalOf(NodeId node) {
-  return transformPoint(inverse(mapper_->mapFromOdom()), mapper_->graph().node(node).pose.position());
-}
-
-ExplorationRequest ExplorationPlanner::homeTo(NodeId node, ExplorationStep step, const std::string& description) {
-  ExplorationRequest r;
-  r.type = ExplorationRequest::Type::kHome;
-  r.node = node;
-  r.metric_goal_odom = odomGoalOf(node);
-  r.step = step;
-  r.description = description;
-  return issue(r);
 }
 
 void ExplorationPlanner::onProximity(const std::vector<std::uint16_t>& ir) { ir_ = ir; }
@@ -595,18 +522,6 @@ void ExplorationPlanner::onHomeFinished(double /*t_s*/, const HomeResult& result
                                   options_.escape_distance_m * static_cast<double>(avoidance_failures_in_a_row_)),
                          options_.escape_turn_rad);
   }
-}
-
-ExplorationRequest ExplorationPlanner::escapeMove(double distance_m, double turn_rad, const std::string& label) const {
-  ExplorationRequest r;
-  r.type = ExplorationRequest::Type::kMove;
-  r.move.turn_rad = turn_rad;
-  r.move.distance_m = distance_m;
-  r.watch = false;
-  r.step = ExplorationStep::kRelocalize;
-  r.description = label + ": turn " + formatNumber(std::round(radToDeg(turn_rad))) + " deg, drive " +
-                  formatNumber(std::round(100 * distance_m)) + " cm";
-  return r;
 }
 
 }  // namespace vgn

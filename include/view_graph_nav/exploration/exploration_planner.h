@@ -323,6 +323,8 @@ class ExplorationPlanner {
   ExplorationRequest finish(const std::string& reason);
   ExplorationRequest decide(double t_s, const Snapshot& view);
   ExplorationRequest decideAtNode();
+  // A watched move of d_max towards `direction_map_rad` (the shape of every leg out of a node).
+  ExplorationRequest legMove(double direction_map_rad, ExplorationStep step);
   ExplorationRequest extendFrom(NodeId node, double direction_map_rad, ExplorationStep step);
   ExplorationRequest homeTo(NodeId node, ExplorationStep step, const std::string& description);
   ExplorationRequest relocalize(const Snapshot& view);
