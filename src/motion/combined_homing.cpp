@@ -84,6 +84,7 @@ void CombinedHomingOptions::validate() const {
     throwExpected(kWhere, "reversal_step_factor", "a number in (0, 1]", formatNumber(reversal_step_factor));
   }
   requireNonNegative(kWhere, "converged_step_m", converged_step_m);
+  requireNonNegative(kWhere, "step_deflection_m", step_deflection_m);
   requireAtLeast(kWhere, "max_avoidance_episodes", max_avoidance_episodes, 1);
   requireNonNegative(kWhere, "settle_s", settle_s);
   requirePositive(kWhere, "snapshot_timeout_s", snapshot_timeout_s);
@@ -106,10 +107,11 @@ BodyIncrement arcIncrementBetween(const Pose2& from, const Pose2& to) {
 
 namespace {
 
-// The trial's own steps stop at an obstacle and hand over to the avoidance layer (Fig. 2); only move
-// goals slide past one (PolarMoveOptions::max_deflection_m).
-PolarMoveOptions withoutDeflection(PolarMoveOptions move) {
-  move.max_deflection_m = 0.0;
+// The trial's own steps stop at an obstacle and hand over to the avoidance layer (Fig. 2), unless
+// step_deflection_m lets them slide past one as move goals do (PolarMoveOptions::max_deflection_m).
+PolarMoveOptions stepMoveOptions(const CombinedHomingOptions& options) {
+  PolarMoveOptions move = options.move;
+  move.max_deflection_m = options.step_deflection_m;
   return move;
 }
 
@@ -121,7 +123,7 @@ CombinedHoming::CombinedHoming(const std::vector<IrSensorPlacement>& sensors,
     : options_((options.validate(), options)),
       homing_(std::move(homing)),
       avoidance_(sensors, options.avoidance, seed),
-      move_(avoidance_.sectors(), withoutDeflection(options.move)),
+      move_(avoidance_.sectors(), stepMoveOptions(options)),
       relative_(options.relative_integrator) {
   if (!homing_) throw InvalidArgument("CombinedHoming: expected a snapshot homing method, got none");
 }
@@ -379,6 +381,7 @@ void parseCombinedHomingOptions(const YamlReader& c, CombinedHomingOptions* opti
   h.reversal_step_factor = c.unitDouble("reversal_step_factor", h.reversal_step_factor);
   h.converged_step_m = c.nonNegativeDouble("converged_step_m", h.converged_step_m);
   h.reverse_steps = c.optionalBool("reverse_steps", h.reverse_steps);
+  h.step_deflection_m = c.nonNegativeDouble("step_deflection_m", h.step_deflection_m);
   h.success_iterations = c.positiveInt("success_iterations", h.success_iterations);
   h.max_iterations = c.positiveInt("max_iterations", h.max_iterations);
   h.max_avoidance_episodes = c.positiveInt("max_avoidance_episodes", h.max_avoidance_episodes);

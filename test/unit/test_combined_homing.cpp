@@ -139,6 +139,9 @@ TEST(CombinedHomingOptions, ValidateNamesTheField) {
   o.converged_step_m = -0.001;
   expectRefused(o, "converged_step_m");
   o = {};
+  o.step_deflection_m = -0.001;
+  expectRefused(o, "step_deflection_m");
+  o = {};
   o.snapshot_timeout_s = 0.0;
   expectRefused(o, "snapshot_timeout_s");
   o = {};
@@ -151,19 +154,55 @@ TEST(CombinedHomingOptions, ValidateNamesTheField) {
 }
 
 // The move section's max_deflection_m is for move goals (the move action, the planner's legs): the
-// trial's own steps keep stopping at an obstacle and handing over to the avoidance layer (Fig. 2).
-TEST(CombinedHoming, TheTrialsOwnStepsNeverSlideAside) {
+// trial's own steps keep stopping at an obstacle and handing over to the avoidance layer (Fig. 2),
+// unless the homing section's step_deflection_m lets them slide aside too.
+TEST(CombinedHoming, TheTrialsOwnStepsSlideAsideOnlyByStepDeflection) {
   const HomingControllerOptions o =
       parseHomingControllerOptions(YamlReader(YAML::Load("{move: {max_deflection_m: 0.05}}"), "homing.yaml"));
   EXPECT_DOUBLE_EQ(o.homing.move.max_deflection_m, 0.05);
+  EXPECT_EQ(o.homing.step_deflection_m, 0.0);
   CombinedHoming homing(kLayout, std::make_shared<ScriptedHoming>(std::vector<HomingEstimate>{HomingEstimate{}}),
                         o.homing, 1);
   EXPECT_EQ(homing.move().options().max_deflection_m, 0.0);
-  try {
-    parseHomingControllerOptions(YamlReader(YAML::Load("{move: {max_deflection_m: -0.01}}"), "homing.yaml"));
-    FAIL() << "a negative max_deflection_m accepted";
-  } catch (const std::exception& e) {
-    EXPECT_NE(std::string(e.what()).find("max_deflection_m"), std::string::npos) << e.what();
+  const HomingControllerOptions sliding = parseHomingControllerOptions(
+      YamlReader(YAML::Load("{move: {max_deflection_m: 0.05}, homing: {step_deflection_m: 0.03}}"), "homing.yaml"));
+  CombinedHoming slides(kLayout, std::make_shared<ScriptedHoming>(std::vector<HomingEstimate>{HomingEstimate{}}),
+                        sliding.homing, 1);
+  EXPECT_EQ(slides.move().options().max_deflection_m, 0.03);
+  for (const char* bad : {"{move: {max_deflection_m: -0.01}}", "{homing: {step_deflection_m: -0.01}}"}) {
+    try {
+      parseHomingControllerOptions(YamlReader(YAML::Load(bad), "homing.yaml"));
+      FAIL() << "accepted " << bad;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find("deflection_m"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// A visual step whose left front flank (the +45° sensor) sees an edge 1–3 cm ahead while the robot is
+// within 5 mm of the step's line: with step_deflection_m the step slides right past it and the trial goes on without
+// an avoidance episode; without, the step is blocked and the avoidance layer takes over.
+TEST(CombinedHoming, StepDeflectionSlidesAVisualStepPastAFlankObstacle) {
+  for (const double deflection : {0.0, 0.04}) {
+    CombinedHomingOptions options;
+    options.step_deflection_m = deflection;
+    Harness h({estimate(0.5, 0.0), estimate(0.0), estimate(0.0)}, options);
+    h.ir = [](const Harness& harness) {
+      IrReadings ir(8, 0);
+      if (harness.pose.x > 0.01 && harness.pose.x < 0.03 && harness.pose.y > -0.005) ir[1] = 400;
+      return ir;
+    };
+    h.controller.start(0.0, h.pose, pattern());
+    h.run(60.0);
+    const HomingStatus& s = h.controller.status();
+    if (deflection > 0.0) {
+      EXPECT_EQ(s.state, HomingState::kSucceeded);
+      EXPECT_EQ(s.avoidance_episodes, 0);
+      EXPECT_LT(h.pose.y, -0.005) << "passed on the side away from the edge";
+      EXPECT_GT(h.pose.x, 0.04);
+    } else {
+      EXPECT_GE(s.avoidance_episodes, 1);
+    }
   }
 }
 

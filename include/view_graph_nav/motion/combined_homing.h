@@ -84,6 +84,10 @@ struct CombinedHomingOptions {
   // odometry's heading drift, which grows with every radian turned, with it (false: always turn to the
   // home direction, the paper).
   bool reverse_steps = false;
+  // The trial's own moves (the metric vector, the visual steps) slide past something seen by the front
+  // sensors of one side only, up to this far per move, as move goals do (PolarMoveOptions::
+  // max_deflection_m), instead of stopping and handing over to the avoidance layer (0: never, the paper).
+  double step_deflection_m = 0.0;
   int max_avoidance_episodes = 3;
   double settle_s = 0.2;                 // after the stop, before a snapshot counts as taken "after stopping"
   double snapshot_timeout_s = 2.0;       // waiting longer than this for a fresh snapshot fails the trial
@@ -95,7 +99,7 @@ struct CombinedHomingOptions {
 
 // Reads a homing section (landmark_distance_m, step_gain, max_step_m, success_distance_ratio,
 // success_iterations, max_iterations, reversal_step_factor, converged_step_m, reverse_steps,
-// max_avoidance_episodes, settle_s, snapshot_timeout_s) over
+// step_deflection_m, max_avoidance_episodes, settle_s, snapshot_timeout_s) over
 // *options; refuses other keys.
 void parseCombinedHomingOptions(const YamlReader& r, CombinedHomingOptions* options);
 
