@@ -20,7 +20,7 @@ homing:
   reversal_step_factor: 1.0   # < 1: a home direction opposite to the last step's shortens the steps by this factor (1: undamped, the paper; README "Damped homing steps")
   converged_step_m: 0.0       # > 0: damped steps shorter than this end the trial with success (0: never)
   reverse_steps: true         # a home direction behind the robot is backed up to, not turned round to, unless the rear sensors see something (false: always turn, the paper; README "Reverse homing steps")
-  step_deflection_m: 0.0      # > 0: the trial's own moves slide past something seen by one front flank only, up to this far per move, as move goals do (move/max_deflection_m); 0: they stop and the avoidance layer takes over (the paper; README "Sliding homing steps")
+  step_deflection_m: 0.04     # > 0: the trial's own moves slide past something seen by one front flank only, up to this far per move, as move goals do (move/max_deflection_m); 0: they stop and the avoidance layer takes over (the paper; README "Sliding homing steps")
   max_avoidance_episodes: 3
   settle_s: 0.2
   snapshot_timeout_s: 2.0
