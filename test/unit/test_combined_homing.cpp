@@ -180,8 +180,8 @@ TEST(CombinedHoming, TheTrialsOwnStepsSlideAsideOnlyByStepDeflection) {
 }
 
 // A visual step whose left front flank (the +45° sensor) sees an edge 1–3 cm ahead while the robot is
-// within 5 mm of the step's line: with step_deflection_m the step slides right past it and the trial goes on without
-// an avoidance episode; without, the step is blocked and the avoidance layer takes over.
+// within 5 mm of the step's line: with step_deflection_m the step slides right past it and the trial
+// goes on without an avoidance episode; without, the step is blocked and the avoidance layer takes over.
 TEST(CombinedHoming, StepDeflectionSlidesAVisualStepPastAFlankObstacle) {
   for (const double deflection : {0.0, 0.04}) {
     CombinedHomingOptions options;
