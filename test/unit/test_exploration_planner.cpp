@@ -270,6 +270,16 @@ ExplorationOptions odometryReturnOptions() {
   return o;
 }
 
+// A planner with a mapper of its own and a clock at 0, beside the fixture's: for a test case that needs
+// a second, independent run.
+struct FreshPlanner {
+  GraphMapper graph;
+  InProcessMapper mapper{&graph};
+  ExplorationPlanner p;
+  double t = 0.0;
+  explicit FreshPlanner(const ExplorationOptions& o) : p(o, &mapper, 1) {}
+};
+
 // The first leg of node 0 (towards 0 rad) is blocked `out` along it, where the robot sees `there`.
 // Returns the pose where it was blocked.
 Pose2 blockFirstLeg(ExplorationPlanner* p, double* t, double out, const Snapshot& there) {
@@ -412,16 +422,13 @@ TEST_F(Planner, ALegBlockedAtItsNodeStaysThereAndABlockedOdometryReturnFallsBack
     EXPECT_TRUE(r.watch) << "the next extension, no move back and no trial";
     EXPECT_EQ(r.step, ExplorationStep::kExtend);
   }
-  GraphMapper other;
-  InProcessMapper other_mapper{&other};
-  ExplorationPlanner p(o, &other_mapper, 1);
-  double t = 0.0;
+  FreshPlanner run(o);
   Pose2 hit;
-  const ExplorationRequest back = blockedOut(&p, other, &t, 0.05, &hit);
-  driveStraight(&p, &t, turnInPlace(&p, &t, hit, back.move.turn_rad), 0.01);
-  p.onMoveFinished(t, MoveResult::kBlocked, view(3));
-  EXPECT_EQ(p.status().current_node, -1);
-  const ExplorationRequest r = p.next(t, view(3));
+  const ExplorationRequest back = blockedOut(&run.p, run.graph, &run.t, 0.05, &hit);
+  driveStraight(&run.p, &run.t, turnInPlace(&run.p, &run.t, hit, back.move.turn_rad), 0.01);
+  run.p.onMoveFinished(run.t, MoveResult::kBlocked, view(3));
+  EXPECT_EQ(run.p.status().current_node, -1);
+  const ExplorationRequest r = run.p.next(run.t, view(3));
   ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
   EXPECT_EQ(r.node, 0);
   EXPECT_EQ(r.step, ExplorationStep::kReturn);
@@ -508,40 +515,31 @@ TEST_F(Planner, OnlyABetaTurnBlockedWithinTheDistanceDrivesOnAndTheStraightLegBl
     EXPECT_EQ(back.step, ExplorationStep::kReturn);
   }
   {
-    GraphMapper other;
-    InProcessMapper other_mapper{&other};
-    ExplorationPlanner p(testOptions(), &other_mapper, 1);  // 0: the paper
-    double t = 0.0;
+    FreshPlanner run(testOptions());  // 0: the paper
     Pose2 at;
-    const ExplorationRequest r = betaLegBlocked(&p, testOptions(), &t, 0.02, &at);
+    const ExplorationRequest r = betaLegBlocked(&run.p, testOptions(), &run.t, 0.02, &at);
     ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
     EXPECT_EQ(r.node, 1);
     EXPECT_EQ(r.step, ExplorationStep::kReturn);
   }
   {
     // The leg that drives on is blocked itself: a dead end along it too, and back to node 1.
-    GraphMapper other;
-    InProcessMapper other_mapper{&other};
-    ExplorationPlanner p(o, &other_mapper, 1);
-    double t = 0.0;
+    FreshPlanner run(o);
     Pose2 at;
-    const ExplorationRequest on = betaLegBlocked(&p, o, &t, 0.02, &at);
-    const Pose2 turned = turnInPlace(&p, &t, at, on.move.turn_rad);
-    driveStraight(&p, &t, turned, 0.01);
-    p.onMoveFinished(t, MoveResult::kBlocked, view(3));
-    EXPECT_EQ(other.graph().node(1).dead_end_bearings_rad.size(), 2u);
-    const ExplorationRequest r = p.next(t, view(3));
+    const ExplorationRequest on = betaLegBlocked(&run.p, o, &run.t, 0.02, &at);
+    const Pose2 turned = turnInPlace(&run.p, &run.t, at, on.move.turn_rad);
+    driveStraight(&run.p, &run.t, turned, 0.01);
+    run.p.onMoveFinished(run.t, MoveResult::kBlocked, view(3));
+    EXPECT_EQ(run.graph.graph().node(1).dead_end_bearings_rad.size(), 2u);
+    const ExplorationRequest r = run.p.next(run.t, view(3));
     ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
     EXPECT_EQ(r.node, 1);
   }
   {
     // Not a β-turned leg: the first leg of the start node blocked at once goes back as before.
-    GraphMapper other;
-    InProcessMapper other_mapper{&other};
-    ExplorationPlanner p(o, &other_mapper, 1);
-    double t = 0.0;
-    blockFirstLeg(&p, &t, 0.02, view(3));
-    const ExplorationRequest r = p.next(t, view(3));
+    FreshPlanner run(o);
+    blockFirstLeg(&run.p, &run.t, 0.02, view(3));
+    const ExplorationRequest r = run.p.next(run.t, view(3));
     ASSERT_EQ(r.type, ExplorationRequest::Type::kHome);
     EXPECT_EQ(r.node, 0);
   }
